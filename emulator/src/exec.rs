@@ -1,109 +1,169 @@
-//! The hot loop: instruction execution with the core's most used state (PC,
-//! cycle counter, W and the next-event deadline) in local variables.
+//! The hot loop: instruction execution over the predecoded program
+//! (`ops.rs`) with the core's most used state in local variables.
+//!
+//! # Local state
+//! - `pc`, `w`;
+//! - time as a count-down: `left` cycles remain before `end`, the next
+//!   scheduled event (the cycle counter is `end - left`);
+//! - the arithmetic flags outside STATUS: Z is set exactly when `z == 0`
+//!   (`z` holds the last Z-affecting result), C is bit 8 and DC bit 4 of
+//!   `fx` (for an addition `fx = a ^ b ^ (a + b)`, whose bits 8 and 4 are
+//!   the carries out of bits 7 and 3); IRP, RP1:RP0, TO and PD stay in the
+//!   STATUS register, and `bank` caches RP1:RP0 as a data-address offset.
 //!
 //! Everything that is not plain RAM or a side-effect-free SFR read leaves
 //! the fast path through `sync!`/`resync!`, which write the locals back to
-//! the [`Mcu`] and reload them after the call, so the SFR handlers in
-//! `periph` see exactly the state the datasheet defines: the PC already
-//! points at the next instruction and the cycle counter at the cycle in
-//! which the instruction started (its data accesses happen in that cycle).
+//! the [`Mcu`] (STATUS assembled from the flags) and reload them after the
+//! call, so the SFR handlers in `periph` see exactly the state the datasheet
+//! defines: the PC already points at the next instruction and the cycle
+//! counter at the cycle in which the instruction started (its data accesses
+//! happen in that cycle). Outside this loop the STATUS register itself is
+//! the only copy of the flags.
+//!
 //! Semantics (DS39582 §15): the flag rules, the STATUS-destination rule and
 //! the cycle counts are the ones documented in `mcu.rs`.
 
-use crate::isa::{Dest, Insn};
 use crate::mcu::{intcon, status, Mcu, Observer, Step, SPECIAL};
+use crate::ops::Kind;
 use crate::sfr::addr;
 
-/// `a - b` with PIC flags: C = no borrow, DC = no digit borrow, Z.
+/// `a + b`: the result and its `fx` (C in bit 8, DC in bit 4).
 #[inline(always)]
-fn sub_flags(a: u8, b: u8) -> (u8, u8) {
-    let r = a.wrapping_sub(b);
-    let c = if a >= b { status::C } else { 0 };
-    let dc = if (a & 0xF) >= (b & 0xF) {
-        status::DC
-    } else {
-        0
-    };
-    let z = if r == 0 { status::Z } else { 0 };
-    (r, c | dc | z)
+fn add(a: u8, b: u8) -> (u8, u32) {
+    let s = a as u32 + b as u32;
+    (s as u8, (a ^ b) as u32 ^ s)
 }
 
-/// `a + b` with PIC flags: C, DC, Z.
+/// `a - b` as the ALU does it, `a + !b + 1`: C = no borrow, DC = no digit
+/// borrow (the carries of that addition).
 #[inline(always)]
-fn add_flags(a: u8, b: u8) -> (u8, u8) {
-    let (r, c) = a.overflowing_add(b);
-    let dc = if (a & 0xF) + (b & 0xF) > 0xF {
-        status::DC
-    } else {
-        0
-    };
-    let z = if r == 0 { status::Z } else { 0 };
-    (r, dc | z | if c { status::C } else { 0 })
+fn sub(a: u8, b: u8) -> (u8, u32) {
+    let nb = !b;
+    let s = a as u32 + nb as u32 + 1;
+    (s as u8, (a ^ nb) as u32 ^ s)
 }
 
+/// RLF: rotate left through C.
 #[inline(always)]
-fn zf(v: u8) -> u8 {
-    if v == 0 {
-        status::Z
-    } else {
-        0
-    }
+fn rlf(a: u8, fx: u32) -> (u8, u32) {
+    let t = ((a as u32) << 1) | ((fx >> 8) & 1);
+    (t as u8, (fx & !0x100) | (t & 0x100))
+}
+
+/// RRF: rotate right through C.
+#[inline(always)]
+fn rrf(a: u8, fx: u32) -> (u8, u32) {
+    let r = (a >> 1) | ((((fx >> 8) & 1) as u8) << 7);
+    (r, (fx & !0x100) | ((a as u32 & 1) << 8))
+}
+
+/// The flag locals `(z, fx)` for a STATUS value.
+#[inline(always)]
+fn flags_in(st: u8) -> (u8, u32) {
+    let z = u8::from(st & status::Z == 0);
+    let fx = ((st & status::C) as u32) << 8 | ((st & status::DC) as u32) << 3;
+    (z, fx)
+}
+
+/// STATUS from its stored upper bits and the flag locals.
+#[inline(always)]
+fn status_out(stored: u8, z: u8, fx: u32) -> u8 {
+    let zf = if z == 0 { status::Z } else { 0 };
+    (stored & 0xF8) | zf | ((fx >> 3) & 2) as u8 | ((fx >> 8) & 1) as u8
+}
+
+/// RP1:RP0 of a STATUS value as the offset of its bank's data addresses.
+#[inline(always)]
+fn bank_of(st: u8) -> usize {
+    ((st & 0x60) as usize) << 2
+}
+
+/// The count-down window from `cycle` to `next`: `(end, left)`.
+#[inline(always)]
+fn window(cycle: u64, next: u64) -> (u64, i64) {
+    let left = next.saturating_sub(cycle).min(i64::MAX as u64);
+    (cycle + left, left as i64)
 }
 
 impl Mcu {
     /// Run instructions until `self.next_event` (or a breakpoint when `BRK`).
     /// Returns `true` when it stopped at the breakpoint.
+    // `resync!` reloads every local, also one the arm overwrites next.
+    #[allow(unused_assignments)]
     #[inline(always)]
     pub(crate) fn run_fast<O: Observer, const BRK: bool>(&mut self, obs: &mut O) -> bool {
-        use status::{C, DC, Z};
         const ST: usize = addr::STATUS as usize;
-        let mut pc = self.pc;
-        let mut cycle = self.cycle;
+        const FSR: usize = addr::FSR as usize;
+        const PCLATH: usize = addr::PCLATH as usize;
+        let mut pc = (self.pc & 0x1FFF) as usize;
         let mut w = self.w;
-        let mut next = self.next_event;
+        let (mut end, mut left) = window(self.cycle, self.next_event);
+        let (mut z, mut fx) = flags_in(self.regs[ST]);
+        let mut bank = bank_of(self.regs[ST]);
 
+        // The cycle counter.
+        macro_rules! now {
+            () => {
+                end.wrapping_sub(left as u64)
+            };
+        }
         // Write the locals back before a call that may read or change them.
         macro_rules! sync {
             () => {
-                self.pc = pc;
-                self.cycle = cycle;
+                self.pc = pc as u16;
                 self.w = w;
+                self.cycle = now!();
+                self.regs[ST] = status_out(self.regs[ST], z, fx);
             };
         }
         // Reload them after such a call (an SFR write may jump, add a cycle,
-        // or schedule an event earlier than `next`).
+        // change STATUS or schedule an event earlier than `end`).
         macro_rules! resync {
             () => {
-                pc = self.pc;
-                cycle = self.cycle;
+                pc = (self.pc & 0x1FFF) as usize;
                 w = self.w;
-                next = self.next_event;
+                (end, left) = window(self.cycle, self.next_event);
+                (z, fx) = flags_in(self.regs[ST]);
+                bank = bank_of(self.regs[ST]);
             };
         }
-        macro_rules! bank {
+        // A class B operand (banked RAM) as a place.
+        macro_rules! ram {
             ($f:expr) => {
-                (((self.regs[ST] as usize) & 0x60) << 2) | $f as usize
+                self.regs[(bank | $f as usize) & 0x1FF]
             };
         }
-        // The slot INDF reaches through IRP:FSR.
+        // The data address INDF reaches: IRP:FSR.
         macro_rules! indirect {
-            ($map:ident) => {
-                self.$map[(((self.regs[ST] & status::IRP) as usize) << 1)
-                    | self.regs[addr::FSR as usize] as usize]
+            () => {
+                ((((self.regs[ST] & status::IRP) as usize) << 1) | self.regs[FSR] as usize) & 0x1FF
             };
         }
+        // The slot a class S operand reaches through `map`, with INDF
+        // followed when its target is plain or STATUS.
+        macro_rules! slot {
+            ($map:ident, $f:expr) => {{
+                let s = self.$map[(bank | $f as usize) & 0x1FF];
+                if s == SPECIAL | addr::INDF {
+                    let t = self.$map[indirect!()];
+                    if t & SPECIAL == 0 || t == SPECIAL | addr::STATUS {
+                        t
+                    } else {
+                        s
+                    }
+                } else {
+                    s
+                }
+            }};
+        }
+        // Read a class S operand.
         macro_rules! rd {
             ($f:expr) => {{
-                let mut s = self.rmap[bank!($f)];
-                if s == SPECIAL | addr::INDF {
-                    // Indirect access to plain RAM needs no SFR path.
-                    let t = indirect!(rmap);
-                    if t & SPECIAL == 0 {
-                        s = t;
-                    }
-                }
+                let s = slot!(rmap, $f);
                 if s & SPECIAL == 0 {
                     self.regs[(s & 0x1FF) as usize]
+                } else if s == SPECIAL | addr::STATUS {
+                    status_out(self.regs[ST], z, fx)
                 } else {
                     sync!();
                     let v = self.read_special(s);
@@ -112,21 +172,19 @@ impl Mcu {
                 }
             }};
         }
+        // Write a class S operand (an instruction that sets no flags).
         macro_rules! wr {
             ($f:expr, $v:expr) => {{
                 let v = $v;
-                let mut s = self.wmap[bank!($f)];
-                if s == SPECIAL | addr::INDF {
-                    let t = indirect!(wmap);
-                    if t & SPECIAL == 0 {
-                        s = t;
-                    }
-                }
+                let s = slot!(wmap, $f);
                 if s & SPECIAL == 0 {
                     self.regs[(s & 0x1FF) as usize] = v;
                 } else if s == SPECIAL | addr::STATUS {
                     // TO and PD are read-only (DS39582 §2.2.2.1).
-                    self.regs[ST] = (self.regs[ST] & 0x18) | (v & 0xE7);
+                    let st = (self.regs[ST] & 0x18) | (v & 0xE7);
+                    self.regs[ST] = st;
+                    (z, fx) = flags_in(st);
+                    bank = bank_of(st);
                 } else {
                     sync!();
                     self.write_special(s, v);
@@ -134,37 +192,24 @@ impl Mcu {
                 }
             }};
         }
-        // Store a result to W or f (no flags).
-        macro_rules! store {
-            ($f:expr, $d:expr, $v:expr) => {{
+        // Write a flag-setting result to a class S operand: with STATUS as
+        // destination only IRP:RP1:RP0 take the value (DS39582 §2.2.2.1);
+        // the caller then sets the flags.
+        macro_rules! wr_flagged {
+            ($f:expr, $v:expr) => {{
                 let v = $v;
-                match $d {
-                    Dest::W => w = v,
-                    Dest::F => wr!($f, v),
+                let s = slot!(wmap, $f);
+                if s & SPECIAL == 0 {
+                    self.regs[(s & 0x1FF) as usize] = v;
+                } else if s == SPECIAL | addr::STATUS {
+                    let st = (self.regs[ST] & 0x1F) | (v & 0xE0);
+                    self.regs[ST] = st;
+                    bank = bank_of(st);
+                } else {
+                    sync!();
+                    self.write_special(s, v);
+                    resync!();
                 }
-            }};
-        }
-        // Store a flag-setting result: with STATUS as destination only
-        // IRP:RP1:RP0 take the value (DS39582 §2.2.2.1), then the flags.
-        macro_rules! store_flagged {
-            ($f:expr, $d:expr, $v:expr, $mask:expr, $flags:expr) => {{
-                let v = $v;
-                match $d {
-                    Dest::W => w = v,
-                    Dest::F => {
-                        let s = self.wmap[bank!($f)];
-                        if s & SPECIAL == 0 {
-                            self.regs[(s & 0x1FF) as usize] = v;
-                        } else if self.resolve($f) == addr::STATUS {
-                            self.regs[ST] = (self.regs[ST] & !0xE0) | (v & 0xE0);
-                        } else {
-                            sync!();
-                            self.write_special(s, v);
-                            resync!();
-                        }
-                    }
-                }
-                self.regs[ST] = (self.regs[ST] & !$mask) | $flags;
             }};
         }
         macro_rules! skip_if {
@@ -177,217 +222,486 @@ impl Mcu {
                 }
             };
         }
+        // DECFSZ/INCFSZ on a class S operand: a result written to PCL has
+        // already flushed the prefetch (2 cycles in all, Table 15-2 note 3)
+        // and chosen the PC; no further skip.
+        macro_rules! skip_s {
+            ($f:expr, $r:expr, $store:ident) => {{
+                let r = $r;
+                let before = now!();
+                $store!($f, r);
+                if now!() != before {
+                    1
+                } else {
+                    skip_if!(r == 0)
+                }
+            }};
+        }
+        macro_rules! to_w {
+            ($f:expr, $v:expr) => {
+                w = $v
+            };
+        }
+        macro_rules! page {
+            ($k:expr) => {
+                (((((self.regs[PCLATH] as u16) & 0x18) << 8) | $k) & 0x1FFF) as usize
+            };
+        }
 
-        while cycle < next {
-            if BRK && pc == self.break_pc {
+        // The address of the executing instruction (`pc` has moved on).
+        macro_rules! at {
+            () => {
+                (pc.wrapping_sub(1) & 0x1FFF) as u16
+            };
+        }
+
+        // Every assignment to `pc` keeps it within 13 bits.
+        while left > 0 {
+            if BRK && pc == self.break_pc as usize {
                 sync!();
                 return true;
             }
-            let at = pc;
-            let start = cycle;
-            let insn = self.prog[(pc & 0x1FFF) as usize];
+            let at = pc as u16;
+            let start = now!();
+            debug_assert!(pc < self.ops.len());
+            // SAFETY: `pc` < 0x2000 = `self.ops.len()`: every assignment to
+            // it masks it to 13 bits. (The bounds check this skips costs 2 of
+            // the ~20 host instructions per emulated instruction; see
+            // benches/README.md.)
+            #[allow(unsafe_code)]
+            let op = unsafe { *self.ops.get_unchecked(pc) };
+            let f = op.f;
             pc = (pc + 1) & 0x1FFF;
-            let cycles: u64 = match insn {
-                Insn::Addwf { f, d } => {
-                    let (r, fl) = add_flags(rd!(f), w);
-                    store_flagged!(f, d, r, C | DC | Z, fl);
-                    1
+            match op.kind {
+                Kind::AddwfBW => {
+                    (w, fx) = add(ram!(f), w);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Andwf { f, d } => {
+                Kind::AddwfBF => {
+                    let r;
+                    (r, fx) = add(ram!(f), w);
+                    ram!(f) = r;
+                    z = r;
+                    left -= 1;
+                }
+                Kind::AddwfSW => {
+                    (w, fx) = add(rd!(f), w);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::AddwfSF => {
+                    let (r, x) = add(rd!(f), w);
+                    wr_flagged!(f, r);
+                    (z, fx) = (r, x);
+                    left -= 1;
+                }
+                Kind::SubwfBW => {
+                    (w, fx) = sub(ram!(f), w);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::SubwfBF => {
+                    let r;
+                    (r, fx) = sub(ram!(f), w);
+                    ram!(f) = r;
+                    z = r;
+                    left -= 1;
+                }
+                Kind::SubwfSW => {
+                    (w, fx) = sub(rd!(f), w);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::SubwfSF => {
+                    let (r, x) = sub(rd!(f), w);
+                    wr_flagged!(f, r);
+                    (z, fx) = (r, x);
+                    left -= 1;
+                }
+                Kind::AndwfBW => {
+                    w &= ram!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::AndwfBF => {
+                    ram!(f) &= w;
+                    z = ram!(f);
+                    left -= 1;
+                }
+                Kind::AndwfSW => {
+                    w &= rd!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::AndwfSF => {
                     let r = rd!(f) & w;
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
                 }
-                Insn::Clrf { f } => {
-                    store_flagged!(f, Dest::F, 0, Z, Z);
-                    1
+                Kind::IorwfBW => {
+                    w |= ram!(f);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Clrw => {
-                    w = 0;
-                    self.regs[ST] |= Z;
-                    1
+                Kind::IorwfBF => {
+                    ram!(f) |= w;
+                    z = ram!(f);
+                    left -= 1;
                 }
-                Insn::Comf { f, d } => {
-                    let r = !rd!(f);
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
+                Kind::IorwfSW => {
+                    w |= rd!(f);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Decf { f, d } => {
-                    let r = rd!(f).wrapping_sub(1);
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
-                }
-                Insn::Decfsz { f, d } => {
-                    let r = rd!(f).wrapping_sub(1);
-                    store!(f, d, r);
-                    if cycle != start {
-                        // The result went to PCL: that write already
-                        // flushed the prefetch (2 cycles in all, Table 15-2
-                        // note 3) and chose the PC; no further skip.
-                        1
-                    } else {
-                        skip_if!(r == 0)
-                    }
-                }
-                Insn::Incf { f, d } => {
-                    let r = rd!(f).wrapping_add(1);
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
-                }
-                Insn::Incfsz { f, d } => {
-                    let r = rd!(f).wrapping_add(1);
-                    store!(f, d, r);
-                    if cycle != start {
-                        // The result went to PCL: that write already
-                        // flushed the prefetch (2 cycles in all, Table 15-2
-                        // note 3) and chose the PC; no further skip.
-                        1
-                    } else {
-                        skip_if!(r == 0)
-                    }
-                }
-                Insn::Iorwf { f, d } => {
+                Kind::IorwfSF => {
                     let r = rd!(f) | w;
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
                 }
-                Insn::Movf { f, d } => {
-                    let r = rd!(f);
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
+                Kind::XorwfBW => {
+                    w ^= ram!(f);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Movwf { f } => {
-                    wr!(f, w);
-                    1
+                Kind::XorwfBF => {
+                    ram!(f) ^= w;
+                    z = ram!(f);
+                    left -= 1;
                 }
-                Insn::Nop | Insn::Reserved(_) => 1,
-                Insn::Rlf { f, d } => {
-                    let a = rd!(f);
-                    let r = (a << 1) | (self.regs[ST] & C);
-                    store_flagged!(f, d, r, C, a >> 7);
-                    1
+                Kind::XorwfSW => {
+                    w ^= rd!(f);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Rrf { f, d } => {
-                    let a = rd!(f);
-                    let r = (a >> 1) | ((self.regs[ST] & C) << 7);
-                    store_flagged!(f, d, r, C, a & 1);
-                    1
-                }
-                Insn::Subwf { f, d } => {
-                    let (r, fl) = sub_flags(rd!(f), w);
-                    store_flagged!(f, d, r, C | DC | Z, fl);
-                    1
-                }
-                Insn::Swapf { f, d } => {
-                    let r = rd!(f).rotate_left(4);
-                    store!(f, d, r);
-                    1
-                }
-                Insn::Xorwf { f, d } => {
+                Kind::XorwfSF => {
                     let r = rd!(f) ^ w;
-                    store_flagged!(f, d, r, Z, zf(r));
-                    1
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
                 }
-                Insn::Bcf { f, b } => {
-                    let r = rd!(f) & !(1 << b);
+                Kind::ComfBW => {
+                    w = !ram!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::ComfBF => {
+                    ram!(f) = !ram!(f);
+                    z = ram!(f);
+                    left -= 1;
+                }
+                Kind::ComfSW => {
+                    w = !rd!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::ComfSF => {
+                    let r = !rd!(f);
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
+                }
+                Kind::DecfBW => {
+                    w = ram!(f).wrapping_sub(1);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::DecfBF => {
+                    ram!(f) = ram!(f).wrapping_sub(1);
+                    z = ram!(f);
+                    left -= 1;
+                }
+                Kind::DecfSW => {
+                    w = rd!(f).wrapping_sub(1);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::DecfSF => {
+                    let r = rd!(f).wrapping_sub(1);
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
+                }
+                Kind::IncfBW => {
+                    w = ram!(f).wrapping_add(1);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::IncfBF => {
+                    ram!(f) = ram!(f).wrapping_add(1);
+                    z = ram!(f);
+                    left -= 1;
+                }
+                Kind::IncfSW => {
+                    w = rd!(f).wrapping_add(1);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::IncfSF => {
+                    let r = rd!(f).wrapping_add(1);
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
+                }
+                Kind::MovfBW => {
+                    w = ram!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::MovfBF => {
+                    z = ram!(f);
+                    left -= 1;
+                }
+                Kind::MovfSW => {
+                    w = rd!(f);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::MovfSF => {
+                    let r = rd!(f);
+                    wr_flagged!(f, r);
+                    z = r;
+                    left -= 1;
+                }
+                Kind::RlfBW => {
+                    (w, fx) = rlf(ram!(f), fx);
+                    left -= 1;
+                }
+                Kind::RlfBF => {
+                    let r;
+                    (r, fx) = rlf(ram!(f), fx);
+                    ram!(f) = r;
+                    left -= 1;
+                }
+                Kind::RlfSW => {
+                    (w, fx) = rlf(rd!(f), fx);
+                    left -= 1;
+                }
+                Kind::RlfSF => {
+                    let (r, x) = rlf(rd!(f), fx);
+                    wr_flagged!(f, r);
+                    fx = (fx & !0x100) | (x & 0x100);
+                    left -= 1;
+                }
+                Kind::RrfBW => {
+                    (w, fx) = rrf(ram!(f), fx);
+                    left -= 1;
+                }
+                Kind::RrfBF => {
+                    let r;
+                    (r, fx) = rrf(ram!(f), fx);
+                    ram!(f) = r;
+                    left -= 1;
+                }
+                Kind::RrfSW => {
+                    (w, fx) = rrf(rd!(f), fx);
+                    left -= 1;
+                }
+                Kind::RrfSF => {
+                    let (r, x) = rrf(rd!(f), fx);
+                    wr_flagged!(f, r);
+                    fx = (fx & !0x100) | (x & 0x100);
+                    left -= 1;
+                }
+                Kind::SwapfBW => {
+                    w = ram!(f).rotate_left(4);
+                    left -= 1;
+                }
+                Kind::SwapfBF => {
+                    ram!(f) = ram!(f).rotate_left(4);
+                    left -= 1;
+                }
+                Kind::SwapfSW => {
+                    w = rd!(f).rotate_left(4);
+                    left -= 1;
+                }
+                Kind::SwapfSF => {
+                    let r = rd!(f).rotate_left(4);
                     wr!(f, r);
-                    1
+                    left -= 1;
                 }
-                Insn::Bsf { f, b } => {
-                    let r = rd!(f) | (1 << b);
+                Kind::DecfszBW => {
+                    w = ram!(f).wrapping_sub(1);
+                    left -= skip_if!(w == 0);
+                }
+                Kind::DecfszBF => {
+                    ram!(f) = ram!(f).wrapping_sub(1);
+                    left -= skip_if!(ram!(f) == 0);
+                }
+                Kind::DecfszSW => left -= skip_s!(f, rd!(f).wrapping_sub(1), to_w),
+                Kind::DecfszSF => left -= skip_s!(f, rd!(f).wrapping_sub(1), wr),
+                Kind::IncfszBW => {
+                    w = ram!(f).wrapping_add(1);
+                    left -= skip_if!(w == 0);
+                }
+                Kind::IncfszBF => {
+                    ram!(f) = ram!(f).wrapping_add(1);
+                    left -= skip_if!(ram!(f) == 0);
+                }
+                Kind::IncfszSW => left -= skip_s!(f, rd!(f).wrapping_add(1), to_w),
+                Kind::IncfszSF => left -= skip_s!(f, rd!(f).wrapping_add(1), wr),
+                Kind::MovwfB => {
+                    ram!(f) = w;
+                    left -= 1;
+                }
+                Kind::MovwfS => {
+                    wr!(f, w);
+                    left -= 1;
+                }
+                Kind::ClrfB => {
+                    ram!(f) = 0;
+                    z = 0;
+                    left -= 1;
+                }
+                Kind::ClrfS => {
+                    wr_flagged!(f, 0);
+                    z = 0;
+                    left -= 1;
+                }
+                Kind::BcfB => {
+                    ram!(f) &= !(op.k as u8);
+                    left -= 1;
+                }
+                Kind::BcfS => {
+                    let r = rd!(f) & !(op.k as u8);
                     wr!(f, r);
-                    1
+                    left -= 1;
                 }
-                Insn::Btfsc { f, b } => skip_if!(rd!(f) & (1 << b) == 0),
-                Insn::Btfss { f, b } => skip_if!(rd!(f) & (1 << b) != 0),
-                Insn::Addlw { k } => {
-                    let (r, fl) = add_flags(k, w);
-                    w = r;
-                    self.regs[ST] = (self.regs[ST] & !(C | DC | Z)) | fl;
-                    1
+                Kind::BsfB => {
+                    ram!(f) |= op.k as u8;
+                    left -= 1;
                 }
-                Insn::Andlw { k } => {
-                    w &= k;
-                    self.regs[ST] = (self.regs[ST] & !Z) | zf(w);
-                    1
+                Kind::BsfS => {
+                    let r = rd!(f) | op.k as u8;
+                    wr!(f, r);
+                    left -= 1;
                 }
-                Insn::Iorlw { k } => {
-                    w |= k;
-                    self.regs[ST] = (self.regs[ST] & !Z) | zf(w);
-                    1
+                Kind::BtfscB => left -= skip_if!(ram!(f) & op.k as u8 == 0),
+                Kind::BtfscS => left -= skip_if!(rd!(f) & op.k as u8 == 0),
+                Kind::BtfssB => left -= skip_if!(ram!(f) & op.k as u8 != 0),
+                Kind::BtfssS => left -= skip_if!(rd!(f) & op.k as u8 != 0),
+                Kind::BcfStatusBank => {
+                    self.regs[ST] &= !(op.k as u8);
+                    bank = bank_of(self.regs[ST]);
+                    left -= 1;
                 }
-                Insn::Xorlw { k } => {
-                    w ^= k;
-                    self.regs[ST] = (self.regs[ST] & !Z) | zf(w);
-                    1
+                Kind::BsfStatusBank => {
+                    self.regs[ST] |= op.k as u8;
+                    bank = bank_of(self.regs[ST]);
+                    left -= 1;
                 }
-                Insn::Movlw { k } => {
-                    w = k;
-                    1
+                Kind::ClrC => {
+                    fx &= !0x100;
+                    left -= 1;
                 }
-                Insn::Sublw { k } => {
-                    let (r, fl) = sub_flags(k, w);
-                    w = r;
-                    self.regs[ST] = (self.regs[ST] & !(C | DC | Z)) | fl;
-                    1
+                Kind::SetC => {
+                    fx |= 0x100;
+                    left -= 1;
                 }
-                Insn::Call { k } => {
-                    self.push(pc, start, at);
-                    pc = self.page_target(k);
-                    2
+                Kind::ClrZ => {
+                    z = 1;
+                    left -= 1;
                 }
-                Insn::Goto { k } => {
-                    pc = self.page_target(k);
-                    2
+                Kind::SetZ => {
+                    z = 0;
+                    left -= 1;
                 }
-                Insn::Return => {
-                    pc = self.pop(start, at);
-                    2
+                Kind::BtfscC => left -= skip_if!(fx & 0x100 == 0),
+                Kind::BtfssC => left -= skip_if!(fx & 0x100 != 0),
+                Kind::BtfscZ => left -= skip_if!(z != 0),
+                Kind::BtfssZ => left -= skip_if!(z == 0),
+                Kind::Movlw => {
+                    w = f;
+                    left -= 1;
                 }
-                Insn::Retlw { k } => {
-                    w = k;
-                    pc = self.pop(start, at);
-                    2
+                Kind::Addlw => {
+                    (w, fx) = add(f, w);
+                    z = w;
+                    left -= 1;
                 }
-                Insn::Retfie => {
-                    pc = self.pop(start, at);
+                Kind::Sublw => {
+                    (w, fx) = sub(f, w);
+                    z = w;
+                    left -= 1;
+                }
+                Kind::Andlw => {
+                    w &= f;
+                    z = w;
+                    left -= 1;
+                }
+                Kind::Iorlw => {
+                    w |= f;
+                    z = w;
+                    left -= 1;
+                }
+                Kind::Xorlw => {
+                    w ^= f;
+                    z = w;
+                    left -= 1;
+                }
+                Kind::Retlw => {
+                    w = f;
+                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
+                    left -= 2;
+                }
+                Kind::Call => {
+                    self.push(pc as u16, now!(), at!());
+                    pc = page!(op.k);
+                    left -= 2;
+                }
+                Kind::Goto => {
+                    pc = page!(op.k);
+                    left -= 2;
+                }
+                Kind::Return => {
+                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
+                    left -= 2;
+                }
+                Kind::Retfie => {
+                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
                     self.regs[addr::INTCON as usize] |= intcon::GIE;
                     sync!();
+                    let start = self.cycle;
                     self.retfie_check(start);
                     // GIE is set at the end of RETFIE's second cycle.
                     self.update_irq(start + 1);
                     resync!();
-                    2
+                    left -= 2;
                 }
-                Insn::Clrwdt => {
+                Kind::Clrw => {
+                    w = 0;
+                    z = 0;
+                    left -= 1;
+                }
+                Kind::Nop => left -= 1,
+                Kind::Clrwdt => {
                     sync!();
                     self.clrwdt();
                     resync!();
-                    1
+                    left -= 1;
                 }
-                Insn::Sleep => {
+                Kind::Sleep => {
                     sync!();
                     self.sleep();
                     resync!();
-                    1
+                    left -= 1;
                 }
-                Insn::Option => {
+                Kind::Option => {
                     sync!();
                     self.write(addr::OPTION_REG, w);
                     resync!();
-                    1
+                    left -= 1;
                 }
-                Insn::Tris { f } => {
-                    if (5..=7).contains(&f) {
-                        sync!();
-                        self.write(0x80 | f as u16, w);
-                        resync!();
-                    }
-                    1
+                Kind::Tris => {
+                    sync!();
+                    self.write(0x80 | f as u16, w);
+                    resync!();
+                    left -= 1;
                 }
-            };
-            // (A PCL write has already added its extra cycle to `cycle`.)
-            cycle += cycles;
+            }
+            // (A PCL write has already added its extra cycle.)
             if O::ACTIVE {
                 sync!();
                 if self.next_event < self.cycle {

@@ -10,6 +10,7 @@ pub mod image;
 pub mod isa;
 pub mod loader;
 pub mod mcu;
+mod ops;
 mod periph;
 pub mod pins;
 pub mod sfr;

@@ -36,7 +36,7 @@
 
 use crate::config::Config;
 use crate::image::{Image, EEPROM_BYTES, PROGRAM_WORDS};
-use crate::isa::{decode, Insn};
+use crate::ops::{predecode, Op};
 use crate::periph::{Event, Peripherals, EVENT_COUNT};
 use crate::pins::{Pin, PinEdge};
 use crate::sfr::{self, addr, Location, SFRS};
@@ -216,12 +216,13 @@ pub struct Mcu {
     pub(crate) pc: u16,
     pub(crate) w: u8,
     pub(crate) break_pc: u16,
-    pub(crate) prog: Box<[Insn; PROGRAM_WORDS]>,
+    /// The program, predecoded for the hot loop (`ops.rs`).
+    pub(crate) ops: [Op; PROGRAM_WORDS],
     /// Data address → slot for reads: a storage index (plain RAM or an SFR
     /// whose read is its stored value) or `SPECIAL | canonical address`.
-    pub(crate) rmap: Box<[u16; 512]>,
+    pub(crate) rmap: [u16; 512],
     /// Data address → slot for writes (only GPRs and FSR are plain).
-    pub(crate) wmap: Box<[u16; 512]>,
+    pub(crate) wmap: [u16; 512],
     pub(crate) regs: [u8; 512],
     // ---- the rest ----
     pub(crate) words: Vec<u16>,
@@ -252,8 +253,8 @@ pub struct Mcu {
 impl Mcu {
     /// A chip programmed with `image`, after a power-on reset.
     pub fn new(image: &Image, options: McuOptions) -> Mcu {
-        let mut rmap = Box::new([0u16; 512]);
-        let mut wmap = Box::new([0u16; 512]);
+        let mut rmap = [0u16; 512];
+        let mut wmap = [0u16; 512];
         for a in 0..512 {
             let (r, w) = match sfr::locate(a as u16) {
                 Location::Gpr(c) => (c, c),
@@ -266,9 +267,9 @@ impl Mcu {
             wmap[a] = w;
         }
         let words: Vec<u16> = (0..PROGRAM_WORDS).map(|a| image.word(a) & 0x3FFF).collect();
-        let mut prog = Box::new([Insn::Nop; PROGRAM_WORDS]);
-        for (p, &w) in prog.iter_mut().zip(&words) {
-            *p = decode(w);
+        let mut ops = [predecode(0); PROGRAM_WORDS];
+        for (p, &w) in ops.iter_mut().zip(&words) {
+            *p = predecode(w);
         }
         let mut eeprom = [0xFFu8; EEPROM_BYTES];
         for (e, v) in eeprom.iter_mut().zip(&image.eeprom) {
@@ -282,7 +283,7 @@ impl Mcu {
             pc: 0,
             w: 0,
             break_pc: u16::MAX,
-            prog,
+            ops,
             rmap,
             wmap,
             regs: [0; 512],
@@ -706,36 +707,43 @@ impl Mcu {
 
     /// Push a return address; `cycle`/`pc` locate the pushing instruction
     /// for the overflow warning.
+    #[inline(always)]
     pub(crate) fn push(&mut self, v: u16, cycle: u64, pc: u16) {
-        self.stack[self.sp as usize] = v;
+        self.stack[(self.sp & 7) as usize] = v;
         self.sp = (self.sp + 1) & 7;
         if self.depth == 8 {
-            self.stack_overflows += 1;
-            self.warnings.push(Warning::StackOverflow { cycle, pc });
+            self.stack_overflow(cycle, pc);
         } else {
             self.depth += 1;
         }
     }
 
+    #[cold]
+    fn stack_overflow(&mut self, cycle: u64, pc: u16) {
+        self.stack_overflows += 1;
+        self.warnings.push(Warning::StackOverflow { cycle, pc });
+    }
+
     /// Pop a return address (see [`Mcu::push`]).
+    #[inline(always)]
     pub(crate) fn pop(&mut self, cycle: u64, pc: u16) -> u16 {
         self.sp = (self.sp + 7) & 7;
         if self.depth == 0 {
-            self.warnings.push(Warning::StackUnderflow { cycle, pc });
+            self.stack_underflow(cycle, pc);
         } else {
             self.depth -= 1;
         }
-        self.stack[self.sp as usize]
+        self.stack[(self.sp & 7) as usize]
+    }
+
+    #[cold]
+    fn stack_underflow(&mut self, cycle: u64, pc: u16) {
+        self.warnings.push(Warning::StackUnderflow { cycle, pc });
     }
 
     // ------------------------------------------------------------------
     // Data memory
     // ------------------------------------------------------------------
-
-    #[inline(always)]
-    pub(crate) fn bank_addr(&self, f: u8) -> u16 {
-        (((self.regs[addr::STATUS as usize] as u16) & 0x60) << 2) | f as u16
-    }
 
     #[inline(always)]
     fn read_abs(&mut self, a: u16) -> u8 {
@@ -794,21 +802,6 @@ impl Mcu {
             return;
         }
         self.write_sfr(a, v);
-    }
-
-    /// The canonical address an instruction's file operand resolves to,
-    /// following INDF (for the STATUS-destination rule).
-    pub(crate) fn resolve(&self, f: u8) -> u16 {
-        let mut slot = self.wmap[self.bank_addr(f) as usize];
-        if slot == SPECIAL | addr::INDF {
-            slot = self.wmap[self.indirect_addr() as usize];
-        }
-        slot & 0x1FF
-    }
-
-    #[inline(always)]
-    pub(crate) fn page_target(&self, k: u16) -> u16 {
-        (((self.regs[addr::PCLATH as usize] as u16) & 0x18) << 8) | k
     }
 
     /// CLRWDT: clears the WDT and its postscaler; TO = PD = 1.

@@ -164,7 +164,7 @@ impl Mcu {
             for (i, &x) in w.iter().enumerate() {
                 let a = b as usize + i;
                 self.words[a] = x;
-                self.prog[a] = crate::isa::decode(x);
+                self.ops[a] = crate::ops::predecode(x);
             }
             self.regs[addr::EECON1 as usize] &= !WR;
             self.raise_flag(addr::PIR2, 0x10, end);

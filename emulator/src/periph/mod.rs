@@ -141,12 +141,12 @@ pub(crate) fn writable(a: u16) -> u8 {
 /// SFRs whose instruction read is exactly their stored value (no lazy
 /// counter, no side effect, storage always within the implemented mask):
 /// the core reads these without the SFR path. A peripheral that makes one
-/// of them lazy must remove it here.
+/// of them lazy must remove it here. (STATUS is not one: the hot loop keeps
+/// its flags outside the register, see `exec.rs`.)
 pub(crate) fn read_is_plain(a: u16) -> bool {
     matches!(
         a,
-        addr::STATUS
-            | addr::FSR
+        addr::FSR
             | addr::PCLATH
             | addr::INTCON
             | addr::OPTION_REG
