@@ -9,7 +9,8 @@
 //!   (`z` holds the last Z-affecting result), C is bit 8 and DC bit 4 of
 //!   `fx` (for an addition `fx = a ^ b ^ (a + b)`, whose bits 8 and 4 are
 //!   the carries out of bits 7 and 3); IRP, RP1:RP0, TO and PD stay in the
-//!   STATUS register, and `bank` caches RP1:RP0 as a data-address offset.
+//!   STATUS register, and `bank` caches RP1:RP0 as the offset of that bank's
+//!   copy of the predecoded program.
 //!
 //! Everything that is not plain RAM or a side-effect-free SFR read leaves
 //! the fast path through `sync!`/`resync!`, which write the locals back to
@@ -72,10 +73,11 @@ fn status_out(stored: u8, z: u8, fx: u32) -> u8 {
     (stored & 0xF8) | zf | ((fx >> 3) & 2) as u8 | ((fx >> 8) & 1) as u8
 }
 
-/// RP1:RP0 of a STATUS value as the offset of its bank's data addresses.
+/// RP1:RP0 of a STATUS value as the offset of its bank's copy of the
+/// predecoded program (`ops.rs`).
 #[inline(always)]
 fn bank_of(st: u8) -> usize {
-    ((st & 0x60) as usize) << 2
+    ((st & 0x60) as usize) << 8
 }
 
 /// The count-down window from `cycle` to `next`: `(end, left)`.
@@ -95,6 +97,11 @@ impl Mcu {
         const ST: usize = addr::STATUS as usize;
         const FSR: usize = addr::FSR as usize;
         const PCLATH: usize = addr::PCLATH as usize;
+        // The program is moved out of `self` for the loop (no reload of its
+        // address after every call); it goes back before anything that may
+        // use it (events can rewrite flash) and on every exit.
+        let mut ops = std::mem::take(&mut self.ops);
+        assert_eq!(ops.len(), 4 << 13);
         let mut pc = (self.pc & 0x1FFF) as usize;
         let mut w = self.w;
         let (mut end, mut left) = window(self.cycle, self.next_event);
@@ -127,10 +134,10 @@ impl Mcu {
                 bank = bank_of(self.regs[ST]);
             };
         }
-        // A class B operand (banked RAM) as a place.
+        // A class B operand (its storage slot) as a place.
         macro_rules! ram {
-            ($f:expr) => {
-                self.regs[(bank | $f as usize) & 0x1FF]
+            ($k:expr) => {
+                self.regs[($k & 0x1FF) as usize]
             };
         }
         // The data address INDF reaches: IRP:FSR.
@@ -142,8 +149,8 @@ impl Mcu {
         // The slot a class S operand reaches through `map`, with INDF
         // followed when its target is plain or STATUS.
         macro_rules! slot {
-            ($map:ident, $f:expr) => {{
-                let s = self.$map[(bank | $f as usize) & 0x1FF];
+            ($map:ident, $a:expr) => {{
+                let s = self.$map[($a & 0x1FF) as usize];
                 if s == SPECIAL | addr::INDF {
                     let t = self.$map[indirect!()];
                     if t & SPECIAL == 0 || t == SPECIAL | addr::STATUS {
@@ -165,9 +172,13 @@ impl Mcu {
                 } else if s == SPECIAL | addr::STATUS {
                     status_out(self.regs[ST], z, fx)
                 } else {
-                    sync!();
+                    // A read needs the PC (PCL) and the cycle (timers) and
+                    // changes neither W nor STATUS nor the PC, but it may
+                    // move an event (reading RCREG or PORTB).
+                    self.pc = pc as u16;
+                    self.cycle = now!();
                     let v = self.read_special(s);
-                    resync!();
+                    (end, left) = window(self.cycle, self.next_event);
                     v
                 }
             }};
@@ -255,471 +266,482 @@ impl Mcu {
             };
         }
 
-        // Every assignment to `pc` keeps it within 13 bits.
-        while left > 0 {
-            if BRK && pc == self.break_pc as usize {
-                sync!();
-                return true;
-            }
-            let at = pc as u16;
-            let start = now!();
-            debug_assert!(pc < self.ops.len());
-            // SAFETY: `pc` < 0x2000 = `self.ops.len()`: every assignment to
-            // it masks it to 13 bits. (The bounds check this skips costs 2 of
-            // the ~20 host instructions per emulated instruction; see
-            // benches/README.md.)
-            #[allow(unsafe_code)]
-            let op = unsafe { *self.ops.get_unchecked(pc) };
-            let f = op.f;
-            pc = (pc + 1) & 0x1FFF;
-            match op.kind {
-                Kind::AddwfBW => {
-                    (w, fx) = add(ram!(f), w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::AddwfBF => {
-                    let r;
-                    (r, fx) = add(ram!(f), w);
-                    ram!(f) = r;
-                    z = r;
-                    left -= 1;
-                }
-                Kind::AddwfSW => {
-                    (w, fx) = add(rd!(f), w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::AddwfSF => {
-                    let (r, x) = add(rd!(f), w);
-                    wr_flagged!(f, r);
-                    (z, fx) = (r, x);
-                    left -= 1;
-                }
-                Kind::SubwfBW => {
-                    (w, fx) = sub(ram!(f), w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::SubwfBF => {
-                    let r;
-                    (r, fx) = sub(ram!(f), w);
-                    ram!(f) = r;
-                    z = r;
-                    left -= 1;
-                }
-                Kind::SubwfSW => {
-                    (w, fx) = sub(rd!(f), w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::SubwfSF => {
-                    let (r, x) = sub(rd!(f), w);
-                    wr_flagged!(f, r);
-                    (z, fx) = (r, x);
-                    left -= 1;
-                }
-                Kind::AndwfBW => {
-                    w &= ram!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::AndwfBF => {
-                    ram!(f) &= w;
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::AndwfSW => {
-                    w &= rd!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::AndwfSF => {
-                    let r = rd!(f) & w;
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::IorwfBW => {
-                    w |= ram!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::IorwfBF => {
-                    ram!(f) |= w;
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::IorwfSW => {
-                    w |= rd!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::IorwfSF => {
-                    let r = rd!(f) | w;
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::XorwfBW => {
-                    w ^= ram!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::XorwfBF => {
-                    ram!(f) ^= w;
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::XorwfSW => {
-                    w ^= rd!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::XorwfSF => {
-                    let r = rd!(f) ^ w;
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::ComfBW => {
-                    w = !ram!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::ComfBF => {
-                    ram!(f) = !ram!(f);
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::ComfSW => {
-                    w = !rd!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::ComfSF => {
-                    let r = !rd!(f);
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::DecfBW => {
-                    w = ram!(f).wrapping_sub(1);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::DecfBF => {
-                    ram!(f) = ram!(f).wrapping_sub(1);
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::DecfSW => {
-                    w = rd!(f).wrapping_sub(1);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::DecfSF => {
-                    let r = rd!(f).wrapping_sub(1);
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::IncfBW => {
-                    w = ram!(f).wrapping_add(1);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::IncfBF => {
-                    ram!(f) = ram!(f).wrapping_add(1);
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::IncfSW => {
-                    w = rd!(f).wrapping_add(1);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::IncfSF => {
-                    let r = rd!(f).wrapping_add(1);
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::MovfBW => {
-                    w = ram!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::MovfBF => {
-                    z = ram!(f);
-                    left -= 1;
-                }
-                Kind::MovfSW => {
-                    w = rd!(f);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::MovfSF => {
-                    let r = rd!(f);
-                    wr_flagged!(f, r);
-                    z = r;
-                    left -= 1;
-                }
-                Kind::RlfBW => {
-                    (w, fx) = rlf(ram!(f), fx);
-                    left -= 1;
-                }
-                Kind::RlfBF => {
-                    let r;
-                    (r, fx) = rlf(ram!(f), fx);
-                    ram!(f) = r;
-                    left -= 1;
-                }
-                Kind::RlfSW => {
-                    (w, fx) = rlf(rd!(f), fx);
-                    left -= 1;
-                }
-                Kind::RlfSF => {
-                    let (r, x) = rlf(rd!(f), fx);
-                    wr_flagged!(f, r);
-                    fx = (fx & !0x100) | (x & 0x100);
-                    left -= 1;
-                }
-                Kind::RrfBW => {
-                    (w, fx) = rrf(ram!(f), fx);
-                    left -= 1;
-                }
-                Kind::RrfBF => {
-                    let r;
-                    (r, fx) = rrf(ram!(f), fx);
-                    ram!(f) = r;
-                    left -= 1;
-                }
-                Kind::RrfSW => {
-                    (w, fx) = rrf(rd!(f), fx);
-                    left -= 1;
-                }
-                Kind::RrfSF => {
-                    let (r, x) = rrf(rd!(f), fx);
-                    wr_flagged!(f, r);
-                    fx = (fx & !0x100) | (x & 0x100);
-                    left -= 1;
-                }
-                Kind::SwapfBW => {
-                    w = ram!(f).rotate_left(4);
-                    left -= 1;
-                }
-                Kind::SwapfBF => {
-                    ram!(f) = ram!(f).rotate_left(4);
-                    left -= 1;
-                }
-                Kind::SwapfSW => {
-                    w = rd!(f).rotate_left(4);
-                    left -= 1;
-                }
-                Kind::SwapfSF => {
-                    let r = rd!(f).rotate_left(4);
-                    wr!(f, r);
-                    left -= 1;
-                }
-                Kind::DecfszBW => {
-                    w = ram!(f).wrapping_sub(1);
-                    left -= skip_if!(w == 0);
-                }
-                Kind::DecfszBF => {
-                    ram!(f) = ram!(f).wrapping_sub(1);
-                    left -= skip_if!(ram!(f) == 0);
-                }
-                Kind::DecfszSW => left -= skip_s!(f, rd!(f).wrapping_sub(1), to_w),
-                Kind::DecfszSF => left -= skip_s!(f, rd!(f).wrapping_sub(1), wr),
-                Kind::IncfszBW => {
-                    w = ram!(f).wrapping_add(1);
-                    left -= skip_if!(w == 0);
-                }
-                Kind::IncfszBF => {
-                    ram!(f) = ram!(f).wrapping_add(1);
-                    left -= skip_if!(ram!(f) == 0);
-                }
-                Kind::IncfszSW => left -= skip_s!(f, rd!(f).wrapping_add(1), to_w),
-                Kind::IncfszSF => left -= skip_s!(f, rd!(f).wrapping_add(1), wr),
-                Kind::MovwfB => {
-                    ram!(f) = w;
-                    left -= 1;
-                }
-                Kind::MovwfS => {
-                    wr!(f, w);
-                    left -= 1;
-                }
-                Kind::ClrfB => {
-                    ram!(f) = 0;
-                    z = 0;
-                    left -= 1;
-                }
-                Kind::ClrfS => {
-                    wr_flagged!(f, 0);
-                    z = 0;
-                    left -= 1;
-                }
-                Kind::BcfB => {
-                    ram!(f) &= !(op.k as u8);
-                    left -= 1;
-                }
-                Kind::BcfS => {
-                    let r = rd!(f) & !(op.k as u8);
-                    wr!(f, r);
-                    left -= 1;
-                }
-                Kind::BsfB => {
-                    ram!(f) |= op.k as u8;
-                    left -= 1;
-                }
-                Kind::BsfS => {
-                    let r = rd!(f) | op.k as u8;
-                    wr!(f, r);
-                    left -= 1;
-                }
-                Kind::BtfscB => left -= skip_if!(ram!(f) & op.k as u8 == 0),
-                Kind::BtfscS => left -= skip_if!(rd!(f) & op.k as u8 == 0),
-                Kind::BtfssB => left -= skip_if!(ram!(f) & op.k as u8 != 0),
-                Kind::BtfssS => left -= skip_if!(rd!(f) & op.k as u8 != 0),
-                Kind::BcfStatusBank => {
-                    self.regs[ST] &= !(op.k as u8);
-                    bank = bank_of(self.regs[ST]);
-                    left -= 1;
-                }
-                Kind::BsfStatusBank => {
-                    self.regs[ST] |= op.k as u8;
-                    bank = bank_of(self.regs[ST]);
-                    left -= 1;
-                }
-                Kind::ClrC => {
-                    fx &= !0x100;
-                    left -= 1;
-                }
-                Kind::SetC => {
-                    fx |= 0x100;
-                    left -= 1;
-                }
-                Kind::ClrZ => {
-                    z = 1;
-                    left -= 1;
-                }
-                Kind::SetZ => {
-                    z = 0;
-                    left -= 1;
-                }
-                Kind::BtfscC => left -= skip_if!(fx & 0x100 == 0),
-                Kind::BtfssC => left -= skip_if!(fx & 0x100 != 0),
-                Kind::BtfscZ => left -= skip_if!(z != 0),
-                Kind::BtfssZ => left -= skip_if!(z == 0),
-                Kind::Movlw => {
-                    w = f;
-                    left -= 1;
-                }
-                Kind::Addlw => {
-                    (w, fx) = add(f, w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::Sublw => {
-                    (w, fx) = sub(f, w);
-                    z = w;
-                    left -= 1;
-                }
-                Kind::Andlw => {
-                    w &= f;
-                    z = w;
-                    left -= 1;
-                }
-                Kind::Iorlw => {
-                    w |= f;
-                    z = w;
-                    left -= 1;
-                }
-                Kind::Xorlw => {
-                    w ^= f;
-                    z = w;
-                    left -= 1;
-                }
-                Kind::Retlw => {
-                    w = f;
-                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
-                    left -= 2;
-                }
-                Kind::Call => {
-                    self.push(pc as u16, now!(), at!());
-                    pc = page!(op.k);
-                    left -= 2;
-                }
-                Kind::Goto => {
-                    pc = page!(op.k);
-                    left -= 2;
-                }
-                Kind::Return => {
-                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
-                    left -= 2;
-                }
-                Kind::Retfie => {
-                    pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
-                    self.regs[addr::INTCON as usize] |= intcon::GIE;
+        // Every assignment to `pc` keeps it within 13 bits. The window is
+        // tested at the end of each step, where the decrement has just set
+        // the flags.
+        if left > 0 {
+            loop {
+                if BRK && pc == self.break_pc as usize {
                     sync!();
-                    let start = self.cycle;
-                    self.retfie_check(start);
-                    // GIE is set at the end of RETFIE's second cycle.
-                    self.update_irq(start + 1);
-                    resync!();
-                    left -= 2;
+                    self.ops = ops;
+                    return true;
                 }
-                Kind::Clrw => {
-                    w = 0;
-                    z = 0;
-                    left -= 1;
+                let at = pc as u16;
+                let start = now!();
+                debug_assert!(bank | pc < ops.len());
+                // SAFETY: `ops.len()` is 4 << 13 (checked on entry), `bank` is
+                // RP1:RP0 << 13 and every assignment to `pc` masks it to 13
+                // bits. (The bounds check this skips costs 2 of the ~20 host
+                // instructions per emulated instruction; see benches/README.md.)
+                #[allow(unsafe_code)]
+                let op = unsafe { *ops.get_unchecked(bank | pc) };
+                let (f, k) = (op.f, op.k);
+                pc = (pc + 1) & 0x1FFF;
+                match op.kind {
+                    Kind::AddwfBW => {
+                        (w, fx) = add(ram!(k), w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::AddwfBF => {
+                        let r;
+                        (r, fx) = add(ram!(k), w);
+                        ram!(k) = r;
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::AddwfSW => {
+                        (w, fx) = add(rd!(k), w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::AddwfSF => {
+                        let (r, x) = add(rd!(k), w);
+                        wr_flagged!(k, r);
+                        (z, fx) = (r, x);
+                        left -= 1;
+                    }
+                    Kind::SubwfBW => {
+                        (w, fx) = sub(ram!(k), w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::SubwfBF => {
+                        let r;
+                        (r, fx) = sub(ram!(k), w);
+                        ram!(k) = r;
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::SubwfSW => {
+                        (w, fx) = sub(rd!(k), w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::SubwfSF => {
+                        let (r, x) = sub(rd!(k), w);
+                        wr_flagged!(k, r);
+                        (z, fx) = (r, x);
+                        left -= 1;
+                    }
+                    Kind::AndwfBW => {
+                        w &= ram!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::AndwfBF => {
+                        ram!(k) &= w;
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::AndwfSW => {
+                        w &= rd!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::AndwfSF => {
+                        let r = rd!(k) & w;
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::IorwfBW => {
+                        w |= ram!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::IorwfBF => {
+                        ram!(k) |= w;
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::IorwfSW => {
+                        w |= rd!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::IorwfSF => {
+                        let r = rd!(k) | w;
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::XorwfBW => {
+                        w ^= ram!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::XorwfBF => {
+                        ram!(k) ^= w;
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::XorwfSW => {
+                        w ^= rd!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::XorwfSF => {
+                        let r = rd!(k) ^ w;
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::ComfBW => {
+                        w = !ram!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::ComfBF => {
+                        ram!(k) = !ram!(k);
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::ComfSW => {
+                        w = !rd!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::ComfSF => {
+                        let r = !rd!(k);
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::DecfBW => {
+                        w = ram!(k).wrapping_sub(1);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::DecfBF => {
+                        ram!(k) = ram!(k).wrapping_sub(1);
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::DecfSW => {
+                        w = rd!(k).wrapping_sub(1);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::DecfSF => {
+                        let r = rd!(k).wrapping_sub(1);
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::IncfBW => {
+                        w = ram!(k).wrapping_add(1);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::IncfBF => {
+                        ram!(k) = ram!(k).wrapping_add(1);
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::IncfSW => {
+                        w = rd!(k).wrapping_add(1);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::IncfSF => {
+                        let r = rd!(k).wrapping_add(1);
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::MovfBW => {
+                        w = ram!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::MovfBF => {
+                        z = ram!(k);
+                        left -= 1;
+                    }
+                    Kind::MovfSW => {
+                        w = rd!(k);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::MovfSF => {
+                        let r = rd!(k);
+                        wr_flagged!(k, r);
+                        z = r;
+                        left -= 1;
+                    }
+                    Kind::RlfBW => {
+                        (w, fx) = rlf(ram!(k), fx);
+                        left -= 1;
+                    }
+                    Kind::RlfBF => {
+                        let r;
+                        (r, fx) = rlf(ram!(k), fx);
+                        ram!(k) = r;
+                        left -= 1;
+                    }
+                    Kind::RlfSW => {
+                        (w, fx) = rlf(rd!(k), fx);
+                        left -= 1;
+                    }
+                    Kind::RlfSF => {
+                        let (r, x) = rlf(rd!(k), fx);
+                        wr_flagged!(k, r);
+                        fx = (fx & !0x100) | (x & 0x100);
+                        left -= 1;
+                    }
+                    Kind::RrfBW => {
+                        (w, fx) = rrf(ram!(k), fx);
+                        left -= 1;
+                    }
+                    Kind::RrfBF => {
+                        let r;
+                        (r, fx) = rrf(ram!(k), fx);
+                        ram!(k) = r;
+                        left -= 1;
+                    }
+                    Kind::RrfSW => {
+                        (w, fx) = rrf(rd!(k), fx);
+                        left -= 1;
+                    }
+                    Kind::RrfSF => {
+                        let (r, x) = rrf(rd!(k), fx);
+                        wr_flagged!(k, r);
+                        fx = (fx & !0x100) | (x & 0x100);
+                        left -= 1;
+                    }
+                    Kind::SwapfBW => {
+                        w = ram!(k).rotate_left(4);
+                        left -= 1;
+                    }
+                    Kind::SwapfBF => {
+                        ram!(k) = ram!(k).rotate_left(4);
+                        left -= 1;
+                    }
+                    Kind::SwapfSW => {
+                        w = rd!(k).rotate_left(4);
+                        left -= 1;
+                    }
+                    Kind::SwapfSF => {
+                        let r = rd!(k).rotate_left(4);
+                        wr!(k, r);
+                        left -= 1;
+                    }
+                    Kind::DecfszBW => {
+                        w = ram!(k).wrapping_sub(1);
+                        left -= skip_if!(w == 0);
+                    }
+                    Kind::DecfszBF => {
+                        ram!(k) = ram!(k).wrapping_sub(1);
+                        left -= skip_if!(ram!(k) == 0);
+                    }
+                    Kind::DecfszSW => left -= skip_s!(k, rd!(k).wrapping_sub(1), to_w),
+                    Kind::DecfszSF => left -= skip_s!(k, rd!(k).wrapping_sub(1), wr),
+                    Kind::IncfszBW => {
+                        w = ram!(k).wrapping_add(1);
+                        left -= skip_if!(w == 0);
+                    }
+                    Kind::IncfszBF => {
+                        ram!(k) = ram!(k).wrapping_add(1);
+                        left -= skip_if!(ram!(k) == 0);
+                    }
+                    Kind::IncfszSW => left -= skip_s!(k, rd!(k).wrapping_add(1), to_w),
+                    Kind::IncfszSF => left -= skip_s!(k, rd!(k).wrapping_add(1), wr),
+                    Kind::MovwfB => {
+                        ram!(k) = w;
+                        left -= 1;
+                    }
+                    Kind::MovwfS => {
+                        wr!(k, w);
+                        left -= 1;
+                    }
+                    Kind::ClrfB => {
+                        ram!(k) = 0;
+                        z = 0;
+                        left -= 1;
+                    }
+                    Kind::ClrfS => {
+                        wr_flagged!(k, 0);
+                        z = 0;
+                        left -= 1;
+                    }
+                    Kind::BcfB => {
+                        ram!(k) &= !(f);
+                        left -= 1;
+                    }
+                    Kind::BcfS => {
+                        let r = rd!(k) & !(f);
+                        wr!(k, r);
+                        left -= 1;
+                    }
+                    Kind::BsfB => {
+                        ram!(k) |= f;
+                        left -= 1;
+                    }
+                    Kind::BsfS => {
+                        let r = rd!(k) | f;
+                        wr!(k, r);
+                        left -= 1;
+                    }
+                    Kind::BtfscB => left -= skip_if!(ram!(k) & f == 0),
+                    Kind::BtfscS => left -= skip_if!(rd!(k) & f == 0),
+                    Kind::BtfssB => left -= skip_if!(ram!(k) & f != 0),
+                    Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
+                    Kind::BcfStatusBank => {
+                        self.regs[ST] &= !(f);
+                        bank = bank_of(self.regs[ST]);
+                        left -= 1;
+                    }
+                    Kind::BsfStatusBank => {
+                        self.regs[ST] |= f;
+                        bank = bank_of(self.regs[ST]);
+                        left -= 1;
+                    }
+                    Kind::ClrC => {
+                        fx &= !0x100;
+                        left -= 1;
+                    }
+                    Kind::SetC => {
+                        fx |= 0x100;
+                        left -= 1;
+                    }
+                    Kind::ClrZ => {
+                        z = 1;
+                        left -= 1;
+                    }
+                    Kind::SetZ => {
+                        z = 0;
+                        left -= 1;
+                    }
+                    Kind::BtfscC => left -= skip_if!(fx & 0x100 == 0),
+                    Kind::BtfssC => left -= skip_if!(fx & 0x100 != 0),
+                    Kind::BtfscZ => left -= skip_if!(z != 0),
+                    Kind::BtfssZ => left -= skip_if!(z == 0),
+                    Kind::Movlw => {
+                        w = f;
+                        left -= 1;
+                    }
+                    Kind::Addlw => {
+                        (w, fx) = add(f, w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::Sublw => {
+                        (w, fx) = sub(f, w);
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::Andlw => {
+                        w &= f;
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::Iorlw => {
+                        w |= f;
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::Xorlw => {
+                        w ^= f;
+                        z = w;
+                        left -= 1;
+                    }
+                    Kind::Retlw => {
+                        w = f;
+                        pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
+                        left -= 2;
+                    }
+                    Kind::Call => {
+                        self.push(pc as u16, now!(), at!());
+                        pc = page!(k);
+                        left -= 2;
+                    }
+                    Kind::Goto => {
+                        pc = page!(k);
+                        left -= 2;
+                    }
+                    Kind::Return => {
+                        pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
+                        left -= 2;
+                    }
+                    Kind::Retfie => {
+                        pc = (self.pop(now!(), at!()) & 0x1FFF) as usize;
+                        self.regs[addr::INTCON as usize] |= intcon::GIE;
+                        sync!();
+                        let start = self.cycle;
+                        self.retfie_check(start);
+                        // GIE is set at the end of RETFIE's second cycle.
+                        self.update_irq(start + 1);
+                        resync!();
+                        left -= 2;
+                    }
+                    Kind::Clrw => {
+                        w = 0;
+                        z = 0;
+                        left -= 1;
+                    }
+                    Kind::Nop => left -= 1,
+                    Kind::Clrwdt => {
+                        sync!();
+                        self.clrwdt();
+                        resync!();
+                        left -= 1;
+                    }
+                    Kind::Sleep => {
+                        sync!();
+                        self.sleep();
+                        resync!();
+                        left -= 1;
+                    }
+                    Kind::Option => {
+                        sync!();
+                        self.write(addr::OPTION_REG, w);
+                        resync!();
+                        left -= 1;
+                    }
+                    Kind::Tris => {
+                        sync!();
+                        self.write(0x80 | f as u16, w);
+                        resync!();
+                        left -= 1;
+                    }
                 }
-                Kind::Nop => left -= 1,
-                Kind::Clrwdt => {
+                // (A PCL write has already added its extra cycle.)
+                if O::ACTIVE {
                     sync!();
-                    self.clrwdt();
+                    self.ops = ops;
+                    if self.next_event < self.cycle {
+                        self.service_due_events();
+                    }
+                    let op = self.words[at as usize];
+                    obs.step(
+                        self,
+                        Step::Insn {
+                            cycle: start,
+                            pc: at,
+                            op,
+                        },
+                    );
                     resync!();
-                    left -= 1;
+                    ops = std::mem::take(&mut self.ops);
                 }
-                Kind::Sleep => {
-                    sync!();
-                    self.sleep();
-                    resync!();
-                    left -= 1;
+                if left <= 0 {
+                    break;
                 }
-                Kind::Option => {
-                    sync!();
-                    self.write(addr::OPTION_REG, w);
-                    resync!();
-                    left -= 1;
-                }
-                Kind::Tris => {
-                    sync!();
-                    self.write(0x80 | f as u16, w);
-                    resync!();
-                    left -= 1;
-                }
-            }
-            // (A PCL write has already added its extra cycle.)
-            if O::ACTIVE {
-                sync!();
-                if self.next_event < self.cycle {
-                    self.service_due_events();
-                }
-                let op = self.words[at as usize];
-                obs.step(
-                    self,
-                    Step::Insn {
-                        cycle: start,
-                        pc: at,
-                        op,
-                    },
-                );
-                resync!();
             }
         }
         sync!();
+        self.ops = ops;
         false
     }
 }

@@ -36,7 +36,7 @@
 
 use crate::config::Config;
 use crate::image::{Image, EEPROM_BYTES, PROGRAM_WORDS};
-use crate::ops::{predecode, Op};
+use crate::ops::{predecode, Maps, Op};
 use crate::periph::{Event, Peripherals, EVENT_COUNT};
 use crate::pins::{Pin, PinEdge};
 use crate::sfr::{self, addr, Location, SFRS};
@@ -216,12 +216,13 @@ pub struct Mcu {
     pub(crate) pc: u16,
     pub(crate) w: u8,
     pub(crate) break_pc: u16,
-    /// The program, predecoded for the hot loop (`ops.rs`).
-    pub(crate) ops: [Op; PROGRAM_WORDS],
-    /// Data address → slot for reads: a storage index (plain RAM or an SFR
-    /// whose read is its stored value) or `SPECIAL | canonical address`.
+    /// The program predecoded for the hot loop, one copy per RP1:RP0 bank:
+    /// `ops[bank << 13 | pc]` (`ops.rs`). Taken out of the struct while the
+    /// hot loop runs (see `exec.rs`).
+    pub(crate) ops: Box<[Op]>,
+    /// Data address → slot for reads ([`slot_maps`]).
     pub(crate) rmap: [u16; 512],
-    /// Data address → slot for writes (only GPRs and FSR are plain).
+    /// Data address → slot for writes ([`slot_maps`]).
     pub(crate) wmap: [u16; 512],
     pub(crate) regs: [u8; 512],
     // ---- the rest ----
@@ -250,27 +251,40 @@ pub struct Mcu {
     pub(crate) isr_entry: Option<(u8, u8, u8)>,
 }
 
+/// The data-memory slot maps `(read, write)`: for each 9-bit address, its
+/// storage index when the access needs no SFR path (general purpose and
+/// common RAM, FSR, and for reads the SFRs of `periph::read_is_plain`), else
+/// `SPECIAL | canonical address`.
+pub(crate) fn slot_maps() -> ([u16; 512], [u16; 512]) {
+    let mut rmap = [0u16; 512];
+    let mut wmap = [0u16; 512];
+    for a in 0..512 {
+        let (r, w) = match sfr::locate(a as u16) {
+            Location::Gpr(c) => (c, c),
+            Location::Sfr(c) if c == addr::FSR => (c, c),
+            Location::Sfr(c) if crate::periph::read_is_plain(c) => (c, SPECIAL | c),
+            Location::Sfr(c) => (SPECIAL | c, SPECIAL | c),
+            Location::Unimplemented => (UNIMPLEMENTED, UNIMPLEMENTED),
+        };
+        rmap[a] = r;
+        wmap[a] = w;
+    }
+    (rmap, wmap)
+}
+
 impl Mcu {
     /// A chip programmed with `image`, after a power-on reset.
     pub fn new(image: &Image, options: McuOptions) -> Mcu {
-        let mut rmap = [0u16; 512];
-        let mut wmap = [0u16; 512];
-        for a in 0..512 {
-            let (r, w) = match sfr::locate(a as u16) {
-                Location::Gpr(c) => (c, c),
-                Location::Sfr(c) if c == addr::FSR => (c, c),
-                Location::Sfr(c) if crate::periph::read_is_plain(c) => (c, SPECIAL | c),
-                Location::Sfr(c) => (SPECIAL | c, SPECIAL | c),
-                Location::Unimplemented => (UNIMPLEMENTED, UNIMPLEMENTED),
-            };
-            rmap[a] = r;
-            wmap[a] = w;
-        }
+        let (rmap, wmap) = slot_maps();
         let words: Vec<u16> = (0..PROGRAM_WORDS).map(|a| image.word(a) & 0x3FFF).collect();
-        let mut ops = [predecode(0); PROGRAM_WORDS];
-        for (p, &w) in ops.iter_mut().zip(&words) {
-            *p = predecode(w);
-        }
+        let maps = Maps {
+            read: &rmap,
+            write: &wmap,
+        };
+        let ops: Box<[Op]> = (0..4)
+            .flat_map(|bank| words.iter().map(move |&w| (w, bank)))
+            .map(|(w, bank)| predecode(w, bank, &maps))
+            .collect();
         let mut eeprom = [0xFFu8; EEPROM_BYTES];
         for (e, v) in eeprom.iter_mut().zip(&image.eeprom) {
             if let Some(v) = v {

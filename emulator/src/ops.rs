@@ -5,22 +5,31 @@
 //! reached. The loop in `exec.rs` then dispatches once per instruction, with
 //! no further decoding branch.
 //!
+//! # One program per bank
+//! Each word is decoded four times, once for each RP1:RP0 bank, so the
+//! operand is resolved too: the hot loop fetches from the copy of the
+//! current bank (`ops[bank << 13 | pc]`) and switches copies when RP1:RP0
+//! change.
+//!
 //! # Operand classes
-//! - **B** (banked RAM): `f` is general purpose RAM with its own storage in
-//!   each of the four banks (0x20-0x6F on the PIC16F877A), so the storage
-//!   index is `RP1:RP0:f` with no map lookup and no side effect possible.
-//! - **S** (the rest): SFRs, INDF, common RAM and the GPRs that exist only in
-//!   some banks go through the read/write slot maps of [`crate::mcu::Mcu`].
+//! - **B** (plain storage): in this bank the operand is a storage slot with
+//!   no side effect for the access the instruction makes (general purpose
+//!   RAM, common RAM, FSR; for a read-only access also the SFRs whose read
+//!   is their stored value), so `k` is the slot itself.
+//! - **S** (the rest): `k` is the 9-bit data address, which goes through the
+//!   read/write slot maps of [`crate::mcu::Mcu`] (INDF, SFRs with side
+//!   effects, unimplemented addresses).
 //!
 //! STATUS bit operations on C, Z and RP1:RP0:IRP have kinds of their own,
 //! because the hot loop keeps C, DC and Z outside the STATUS register (see
 //! `exec.rs`) and compares test them on nearly every branch.
 
 use crate::isa::{decode, Dest, Insn};
-use crate::sfr::{self, addr, Location};
+use crate::mcu::SPECIAL;
+use crate::sfr::addr;
 
 /// What an [`Op`] does. Byte-oriented kinds are named `<insn><class><dest>`
-/// (`AddwfBF`: ADDWF on banked RAM, result to f); bit-oriented kinds
+/// (`AddwfBF`: ADDWF on plain storage, result to f); bit-oriented kinds
 /// `<insn><class>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[allow(missing_docs)]
@@ -85,7 +94,7 @@ pub(crate) enum Kind {
     MovwfS,
     ClrfB,
     ClrfS,
-    /// `k` = the bit mask.
+    /// `f` = the bit mask.
     BcfB,
     BcfS,
     BsfB,
@@ -94,7 +103,7 @@ pub(crate) enum Kind {
     BtfscS,
     BtfssB,
     BtfssS,
-    /// BCF/BSF on STATUS bit RP0, RP1 or IRP; `k` = the bit mask.
+    /// BCF/BSF on STATUS bit RP0, RP1 or IRP; `f` = the bit mask.
     BcfStatusBank,
     BsfStatusBank,
     /// BCF/BSF STATUS,C and STATUS,Z.
@@ -130,22 +139,14 @@ pub(crate) enum Kind {
     Tris,
 }
 
-/// One predecoded instruction: `f` is the 7-bit file address, TRIS's
-/// register or the 8-bit literal; `k` the branch target or the bit mask.
+/// One predecoded instruction: `k` is the operand's storage slot (class B),
+/// its data address (class S) or the branch target; `f` the bit mask, the
+/// 8-bit literal or TRIS's register.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Op {
     pub(crate) kind: Kind,
     pub(crate) f: u8,
     pub(crate) k: u16,
-}
-
-/// True when `f` is general purpose RAM with distinct storage `bank:f` in
-/// every bank (class B).
-fn banked_ram(f: u8) -> bool {
-    (0..4u16).all(|bank| {
-        let a = (bank << 7) | f as u16;
-        sfr::locate(a) == Location::Gpr(a)
-    })
 }
 
 impl Op {
@@ -154,62 +155,109 @@ impl Op {
     }
 }
 
-/// A byte-oriented operation: `kinds` are its B/W, B/F, S/W and S/F kinds.
-fn byte(f: u8, d: Dest, kinds: [Kind; 4]) -> Op {
-    let class = if banked_ram(f) { 0 } else { 2 };
-    let dest = if d == Dest::F { 1 } else { 0 };
-    Op::new(kinds[class + dest], f, 0)
+/// The data-memory slot maps the operands are resolved with (see
+/// [`crate::mcu::Mcu`]): address → storage slot, `SPECIAL` for the SFR path.
+pub(crate) struct Maps<'a> {
+    pub(crate) read: &'a [u16; 512],
+    pub(crate) write: &'a [u16; 512],
 }
 
-/// A bit-oriented operation on a B or S operand.
-fn bit(f: u8, b: u8, kinds: [Kind; 2]) -> Op {
-    let class = if banked_ram(f) { 0 } else { 1 };
-    Op::new(kinds[class], f, 1 << b)
+/// How an instruction uses its file operand.
+#[derive(Clone, Copy, PartialEq)]
+enum Access {
+    Read,
+    Write,
+    ReadWrite,
 }
 
-/// Decode a program word (total: every `u16` gives an op).
-pub(crate) fn predecode(word: u16) -> Op {
+impl Maps<'_> {
+    /// `(class B, k)` for file address `f` in `bank` accessed as `access`.
+    fn operand(&self, bank: u16, f: u8, access: Access) -> (bool, u16) {
+        let a = (bank << 7) | (f & 0x7F) as u16;
+        let (r, w) = (self.read[a as usize], self.write[a as usize]);
+        let plain = match access {
+            Access::Read => r & SPECIAL == 0,
+            Access::Write => w & SPECIAL == 0,
+            Access::ReadWrite => r & SPECIAL == 0 && r == w,
+        };
+        match (plain, access) {
+            (false, _) => (false, a),
+            (true, Access::Write) => (true, w),
+            (true, _) => (true, r),
+        }
+    }
+
+    /// A byte-oriented operation: `kinds` are its B/W, B/F, S/W and S/F
+    /// kinds.
+    fn byte(&self, bank: u16, f: u8, d: Dest, kinds: [Kind; 4]) -> Op {
+        let access = if d == Dest::F {
+            Access::ReadWrite
+        } else {
+            Access::Read
+        };
+        let (plain, k) = self.operand(bank, f, access);
+        let i = if plain { 0 } else { 2 } + if d == Dest::F { 1 } else { 0 };
+        Op::new(kinds[i], 0, k)
+    }
+
+    /// MOVWF/CLRF: `kinds` are the B and S kinds.
+    fn store(&self, bank: u16, f: u8, kinds: [Kind; 2]) -> Op {
+        let (plain, k) = self.operand(bank, f, Access::Write);
+        Op::new(kinds[if plain { 0 } else { 1 }], 0, k)
+    }
+
+    /// A bit-oriented operation on a B or S operand.
+    fn bit(&self, bank: u16, f: u8, b: u8, access: Access, kinds: [Kind; 2]) -> Op {
+        let (plain, k) = self.operand(bank, f, access);
+        Op::new(kinds[if plain { 0 } else { 1 }], 1 << b, k)
+    }
+}
+
+/// Decode a program word for execution with RP1:RP0 = `bank` (total: every
+/// `u16` gives an op).
+pub(crate) fn predecode(word: u16, bank: u16, maps: &Maps) -> Op {
+    use Access::*;
     use Kind::*;
     const ST: u8 = addr::STATUS as u8;
     const C: u8 = 0;
     const Z: u8 = 2;
     match decode(word) {
-        Insn::Addwf { f, d } => byte(f, d, [AddwfBW, AddwfBF, AddwfSW, AddwfSF]),
-        Insn::Andwf { f, d } => byte(f, d, [AndwfBW, AndwfBF, AndwfSW, AndwfSF]),
-        Insn::Comf { f, d } => byte(f, d, [ComfBW, ComfBF, ComfSW, ComfSF]),
-        Insn::Decf { f, d } => byte(f, d, [DecfBW, DecfBF, DecfSW, DecfSF]),
-        Insn::Decfsz { f, d } => byte(f, d, [DecfszBW, DecfszBF, DecfszSW, DecfszSF]),
-        Insn::Incf { f, d } => byte(f, d, [IncfBW, IncfBF, IncfSW, IncfSF]),
-        Insn::Incfsz { f, d } => byte(f, d, [IncfszBW, IncfszBF, IncfszSW, IncfszSF]),
-        Insn::Iorwf { f, d } => byte(f, d, [IorwfBW, IorwfBF, IorwfSW, IorwfSF]),
-        Insn::Movf { f, d } => byte(f, d, [MovfBW, MovfBF, MovfSW, MovfSF]),
-        Insn::Rlf { f, d } => byte(f, d, [RlfBW, RlfBF, RlfSW, RlfSF]),
-        Insn::Rrf { f, d } => byte(f, d, [RrfBW, RrfBF, RrfSW, RrfSF]),
-        Insn::Subwf { f, d } => byte(f, d, [SubwfBW, SubwfBF, SubwfSW, SubwfSF]),
-        Insn::Swapf { f, d } => byte(f, d, [SwapfBW, SwapfBF, SwapfSW, SwapfSF]),
-        Insn::Xorwf { f, d } => byte(f, d, [XorwfBW, XorwfBF, XorwfSW, XorwfSF]),
-        Insn::Movwf { f } => byte(f, Dest::W, [MovwfB, MovwfB, MovwfS, MovwfS]),
-        Insn::Clrf { f } => byte(f, Dest::W, [ClrfB, ClrfB, ClrfS, ClrfS]),
-        Insn::Bcf { f: ST, b: C } => Op::new(ClrC, ST, 0),
-        Insn::Bsf { f: ST, b: C } => Op::new(SetC, ST, 0),
-        Insn::Bcf { f: ST, b: Z } => Op::new(ClrZ, ST, 0),
-        Insn::Bsf { f: ST, b: Z } => Op::new(SetZ, ST, 0),
+        Insn::Addwf { f, d } => maps.byte(bank, f, d, [AddwfBW, AddwfBF, AddwfSW, AddwfSF]),
+        Insn::Andwf { f, d } => maps.byte(bank, f, d, [AndwfBW, AndwfBF, AndwfSW, AndwfSF]),
+        Insn::Comf { f, d } => maps.byte(bank, f, d, [ComfBW, ComfBF, ComfSW, ComfSF]),
+        Insn::Decf { f, d } => maps.byte(bank, f, d, [DecfBW, DecfBF, DecfSW, DecfSF]),
+        Insn::Decfsz { f, d } => maps.byte(bank, f, d, [DecfszBW, DecfszBF, DecfszSW, DecfszSF]),
+        Insn::Incf { f, d } => maps.byte(bank, f, d, [IncfBW, IncfBF, IncfSW, IncfSF]),
+        Insn::Incfsz { f, d } => maps.byte(bank, f, d, [IncfszBW, IncfszBF, IncfszSW, IncfszSF]),
+        Insn::Iorwf { f, d } => maps.byte(bank, f, d, [IorwfBW, IorwfBF, IorwfSW, IorwfSF]),
+        Insn::Movf { f, d } => maps.byte(bank, f, d, [MovfBW, MovfBF, MovfSW, MovfSF]),
+        Insn::Rlf { f, d } => maps.byte(bank, f, d, [RlfBW, RlfBF, RlfSW, RlfSF]),
+        Insn::Rrf { f, d } => maps.byte(bank, f, d, [RrfBW, RrfBF, RrfSW, RrfSF]),
+        Insn::Subwf { f, d } => maps.byte(bank, f, d, [SubwfBW, SubwfBF, SubwfSW, SubwfSF]),
+        Insn::Swapf { f, d } => maps.byte(bank, f, d, [SwapfBW, SwapfBF, SwapfSW, SwapfSF]),
+        Insn::Xorwf { f, d } => maps.byte(bank, f, d, [XorwfBW, XorwfBF, XorwfSW, XorwfSF]),
+        Insn::Movwf { f } => maps.store(bank, f, [MovwfB, MovwfS]),
+        Insn::Clrf { f } => maps.store(bank, f, [ClrfB, ClrfS]),
+        Insn::Bcf { f: ST, b: C } => Op::new(ClrC, 0, 0),
+        Insn::Bsf { f: ST, b: C } => Op::new(SetC, 0, 0),
+        Insn::Bcf { f: ST, b: Z } => Op::new(ClrZ, 0, 0),
+        Insn::Bsf { f: ST, b: Z } => Op::new(SetZ, 0, 0),
         Insn::Bcf {
             f: ST,
             b: b @ 5..=7,
-        } => Op::new(BcfStatusBank, ST, 1 << b),
+        } => Op::new(BcfStatusBank, 1 << b, 0),
         Insn::Bsf {
             f: ST,
             b: b @ 5..=7,
-        } => Op::new(BsfStatusBank, ST, 1 << b),
-        Insn::Btfsc { f: ST, b: C } => Op::new(BtfscC, ST, 0),
-        Insn::Btfss { f: ST, b: C } => Op::new(BtfssC, ST, 0),
-        Insn::Btfsc { f: ST, b: Z } => Op::new(BtfscZ, ST, 0),
-        Insn::Btfss { f: ST, b: Z } => Op::new(BtfssZ, ST, 0),
-        Insn::Bcf { f, b } => bit(f, b, [BcfB, BcfS]),
-        Insn::Bsf { f, b } => bit(f, b, [BsfB, BsfS]),
-        Insn::Btfsc { f, b } => bit(f, b, [BtfscB, BtfscS]),
-        Insn::Btfss { f, b } => bit(f, b, [BtfssB, BtfssS]),
+        } => Op::new(BsfStatusBank, 1 << b, 0),
+        Insn::Btfsc { f: ST, b: C } => Op::new(BtfscC, 0, 0),
+        Insn::Btfss { f: ST, b: C } => Op::new(BtfssC, 0, 0),
+        Insn::Btfsc { f: ST, b: Z } => Op::new(BtfscZ, 0, 0),
+        Insn::Btfss { f: ST, b: Z } => Op::new(BtfssZ, 0, 0),
+        Insn::Bcf { f, b } => maps.bit(bank, f, b, ReadWrite, [BcfB, BcfS]),
+        Insn::Bsf { f, b } => maps.bit(bank, f, b, ReadWrite, [BsfB, BsfS]),
+        Insn::Btfsc { f, b } => maps.bit(bank, f, b, Read, [BtfscB, BtfscS]),
+        Insn::Btfss { f, b } => maps.bit(bank, f, b, Read, [BtfssB, BtfssS]),
         Insn::Movlw { k } => Op::new(Movlw, k, 0),
         Insn::Addlw { k } => Op::new(Addlw, k, 0),
         Insn::Sublw { k } => Op::new(Sublw, k, 0),
@@ -225,7 +273,7 @@ pub(crate) fn predecode(word: u16) -> Op {
         Insn::Nop | Insn::Reserved(_) => Op::new(Nop, 0, 0),
         Insn::Clrwdt => Op::new(Clrwdt, 0, 0),
         Insn::Sleep => Op::new(Sleep, 0, 0),
-        Insn::Option => Op::new(Option, 0, 0),
+        Insn::Option => Op::new(Kind::Option, 0, 0),
         Insn::Tris { f } => Op::new(Tris, f, 0),
     }
 }
@@ -234,24 +282,49 @@ pub(crate) fn predecode(word: u16) -> Op {
 mod tests {
     use super::*;
 
-    #[test]
-    fn banked_ram_is_0x20_to_0x6f() {
-        let banked: Vec<u8> = (0..0x80u8).filter(|&f| banked_ram(f)).collect();
-        assert_eq!(banked, (0x20..=0x6Fu8).collect::<Vec<_>>());
+    fn op(word: u16, bank: u16) -> Op {
+        let m = crate::mcu::slot_maps();
+        predecode(
+            word,
+            bank,
+            &Maps {
+                read: &m.0,
+                write: &m.1,
+            },
+        )
     }
 
     #[test]
-    fn classes_and_destinations() {
-        // ADDWF 0x20,F / ADDWF 0x70,W / ADDWF INDF,F
-        assert_eq!(predecode(0x07A0).kind, Kind::AddwfBF);
-        assert_eq!(predecode(0x0770).kind, Kind::AddwfSW);
-        assert_eq!(predecode(0x0780).kind, Kind::AddwfSF);
-        // BSF STATUS,RP0 / BCF STATUS,IRP / BSF STATUS,DC (generic path)
-        assert_eq!(predecode(0x1683), Op::new(Kind::BsfStatusBank, 3, 0x20));
-        assert_eq!(predecode(0x1383), Op::new(Kind::BcfStatusBank, 3, 0x80));
-        assert_eq!(predecode(0x1483), Op::new(Kind::BsfS, 3, 0x02));
-        // BTFSS STATUS,Z / BCF 0x25,7
-        assert_eq!(predecode(0x1D03).kind, Kind::BtfssZ);
-        assert_eq!(predecode(0x13A5), Op::new(Kind::BcfB, 0x25, 0x80));
+    fn operands_resolve_per_bank() {
+        // ADDWF 0x20,F in banks 0 and 1: RAM 0x020 / 0x0A0.
+        assert_eq!(op(0x07A0, 0), Op::new(Kind::AddwfBF, 0, 0x020));
+        assert_eq!(op(0x07A0, 1), Op::new(Kind::AddwfBF, 0, 0x0A0));
+        // ADDWF 0x70,W in bank 3: common RAM, slot 0x070.
+        assert_eq!(op(0x0770, 3), Op::new(Kind::AddwfBW, 0, 0x070));
+        // INCF FSR,F in bank 2: plain in every bank.
+        assert_eq!(op(0x0A84, 2), Op::new(Kind::IncfBF, 0, 0x004));
+        // ADDWF INDF,F in bank 1: the SFR path with address 0x080.
+        assert_eq!(op(0x0780, 1), Op::new(Kind::AddwfSF, 0, 0x080));
+        // MOVWF 0x10: T1CON (SFR path) in bank 0, RAM 0x110 in bank 2.
+        assert_eq!(op(0x0090, 0), Op::new(Kind::MovwfS, 0, 0x010));
+        assert_eq!(op(0x0090, 2), Op::new(Kind::MovwfB, 0, 0x110));
+        // MOVF TMR1L,W takes the SFR path (a lazy counter).
+        assert_eq!(op(0x080E, 0), Op::new(Kind::MovfSW, 0, 0x00E));
+        // MOVF INTCON,W reads storage; MOVWF INTCON takes the SFR path.
+        assert_eq!(op(0x080B, 0), Op::new(Kind::MovfBW, 0, 0x00B));
+        assert_eq!(op(0x008B, 0), Op::new(Kind::MovwfS, 0, 0x00B));
+    }
+
+    #[test]
+    fn status_bits_and_literals() {
+        // BSF STATUS,RP0 / BCF STATUS,IRP / BSF STATUS,DC (SFR path)
+        assert_eq!(op(0x1683, 0), Op::new(Kind::BsfStatusBank, 0x20, 0));
+        assert_eq!(op(0x1383, 1), Op::new(Kind::BcfStatusBank, 0x80, 0));
+        assert_eq!(op(0x1483, 0), Op::new(Kind::BsfS, 0x02, 0x003));
+        // BTFSS STATUS,Z / BCF 0x25,7 in bank 1 / MOVLW 0x5A / GOTO 0x123
+        assert_eq!(op(0x1D03, 0).kind, Kind::BtfssZ);
+        assert_eq!(op(0x13A5, 1), Op::new(Kind::BcfB, 0x80, 0x0A5));
+        assert_eq!(op(0x305A, 2), Op::new(Kind::Movlw, 0x5A, 0));
+        assert_eq!(op(0x2923, 3), Op::new(Kind::Goto, 0, 0x123));
     }
 }

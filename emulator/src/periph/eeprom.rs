@@ -164,7 +164,13 @@ impl Mcu {
             for (i, &x) in w.iter().enumerate() {
                 let a = b as usize + i;
                 self.words[a] = x;
-                self.ops[a] = crate::ops::predecode(x);
+                let maps = crate::ops::Maps {
+                    read: &self.rmap,
+                    write: &self.wmap,
+                };
+                for bank in 0..4u16 {
+                    self.ops[(bank as usize) << 13 | a] = crate::ops::predecode(x, bank, &maps);
+                }
             }
             self.regs[addr::EECON1 as usize] &= !WR;
             self.raise_flag(addr::PIR2, 0x10, end);

@@ -161,6 +161,23 @@ pub(crate) fn read_is_plain(a: u16) -> bool {
             | addr::ADRESL
             | addr::ADCON0
             | addr::ADCON1
+            | addr::PIR1
+            | addr::PIR2
+            | addr::TXSTA
+            | addr::RCSTA
+            | addr::SPBRG
+            | addr::EECON1
+            | addr::EEDATA
+            | addr::EEDATH
+            | addr::T1CON
+            | addr::T2CON
+            | addr::PR2
+            | addr::CCP1CON
+            | addr::CCP2CON
+            | addr::CCPR1L
+            | addr::CCPR1H
+            | addr::CCPR2L
+            | addr::CCPR2H
     )
 }
 
@@ -405,6 +422,38 @@ impl Mcu {
             Event::UsartRx => self.usart_rx_event(at),
             Event::Watchdog => self.wdt_timeout(at),
             Event::OscStartup => self.ost_end(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::Image;
+    use crate::mcu::McuOptions;
+
+    /// The core reads the SFRs of `read_is_plain` straight from storage, so
+    /// their storage must stay within the implemented bits, as
+    /// `peek_sfr` would mask them: after software writes all ones and after
+    /// the chip runs with every writable bit set.
+    #[test]
+    fn plain_read_sfrs_keep_storage_within_implemented_bits() {
+        let plain: Vec<u16> = SFRS
+            .iter()
+            .map(|s| s.addrs[0])
+            .filter(|&a| read_is_plain(a))
+            .collect();
+        assert!(plain.len() >= 20);
+        for &value in &[0xFFu8, 0x55, 0xAA] {
+            let mut m = Mcu::new(&Image::default(), McuOptions::default());
+            for &a in &plain {
+                m.write(a, value);
+            }
+            m.run_until(100_000);
+            for &a in &plain {
+                let stored = m.regs[a as usize];
+                assert_eq!(stored & !implemented(a), 0, "{a:03X} holds {stored:02X}");
+            }
         }
     }
 }
