@@ -223,7 +223,25 @@ impl Mcu {
                 }
             }};
         }
+        // A skip on a counter or a file bit is a real branch: with a
+        // conditional move the next fetch would wait for the tested value (a
+        // store-to-load chain in DECFSZ/GOTO loops and flag polls), while a
+        // predicted branch lets the host run ahead. (`cold_path` is the only
+        // stable way to say so; it also lays out the skip out of line.)
         macro_rules! skip_if {
+            ($cond:expr) => {
+                if $cond {
+                    std::hint::cold_path();
+                    pc = (pc + 1) & 0x1FFF;
+                    2
+                } else {
+                    1
+                }
+            };
+        }
+        // A skip on C or Z follows data (compares, carries), which a host
+        // branch predicts badly: left to the compiler, it becomes a select.
+        macro_rules! skip_on_flag {
             ($cond:expr) => {
                 if $cond {
                     pc = (pc + 1) & 0x1FFF;
@@ -623,10 +641,10 @@ impl Mcu {
                         z = 0;
                         left -= 1;
                     }
-                    Kind::BtfscC => left -= skip_if!(fx & 0x100 == 0),
-                    Kind::BtfssC => left -= skip_if!(fx & 0x100 != 0),
-                    Kind::BtfscZ => left -= skip_if!(z != 0),
-                    Kind::BtfssZ => left -= skip_if!(z == 0),
+                    Kind::BtfscC => left -= skip_on_flag!(fx & 0x100 == 0),
+                    Kind::BtfssC => left -= skip_on_flag!(fx & 0x100 != 0),
+                    Kind::BtfscZ => left -= skip_on_flag!(z != 0),
+                    Kind::BtfssZ => left -= skip_on_flag!(z == 0),
                     Kind::Movlw => {
                         w = f;
                         left -= 1;
