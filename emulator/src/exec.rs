@@ -102,13 +102,11 @@ impl Mcu {
         // use it (events can rewrite flash) and on every exit.
         let mut ops = std::mem::take(&mut self.ops);
         assert_eq!(ops.len(), 4 << 13);
-        // `cur`: the current bank's copy, `base + (RP1:RP0 << 13)`.
-        let mut base = ops.as_ptr();
         let mut pc = (self.pc & 0x1FFF) as usize;
         let mut w = self.w;
         let (mut end, mut left) = window(self.cycle, self.next_event);
         let (mut z, mut fx) = flags_in(self.regs[ST]);
-        let mut cur = base.wrapping_add(bank_of(self.regs[ST]));
+        let mut bank = bank_of(self.regs[ST]);
 
         // The cycle counter.
         macro_rules! now {
@@ -133,7 +131,7 @@ impl Mcu {
                 w = self.w;
                 (end, left) = window(self.cycle, self.next_event);
                 (z, fx) = flags_in(self.regs[ST]);
-                cur = base.wrapping_add(bank_of(self.regs[ST]));
+                bank = bank_of(self.regs[ST]);
             };
         }
         // A class B operand (its storage slot) as a place.
@@ -197,7 +195,7 @@ impl Mcu {
                     let st = (self.regs[ST] & 0x18) | (v & 0xE7);
                     self.regs[ST] = st;
                     (z, fx) = flags_in(st);
-                    cur = base.wrapping_add(bank_of(st));
+                    bank = bank_of(st);
                 } else {
                     sync!();
                     self.write_special(s, v);
@@ -217,7 +215,7 @@ impl Mcu {
                 } else if s == SPECIAL | addr::STATUS {
                     let st = (self.regs[ST] & 0x1F) | (v & 0xE0);
                     self.regs[ST] = st;
-                    cur = base.wrapping_add(bank_of(st));
+                    bank = bank_of(st);
                 } else {
                     sync!();
                     self.write_special(s, v);
@@ -298,16 +296,13 @@ impl Mcu {
                 }
                 let at = pc as u16;
                 let start = now!();
-                debug_assert!(pc < 1 << 13);
-                // SAFETY: `ops` (4 << 13 ops, checked on entry) is a local
-                // that nothing else reads or writes while `base` is in use
-                // (it is re-derived after `ops` comes back from `self`);
-                // `cur` is `base` plus RP1:RP0 << 13 (RP1:RP0 <= 3) and every
-                // assignment to `pc` masks it to 13 bits. Against a checked
-                // `ops[bank | pc]` this saves 4 host instructions per
-                // emulated instruction (see benches/README.md).
+                debug_assert!(bank | pc < ops.len());
+                // SAFETY: `ops.len()` is 4 << 13 (checked on entry), `bank` is
+                // RP1:RP0 << 13 and every assignment to `pc` masks it to 13
+                // bits. (The bounds check this skips costs 2 of the ~20 host
+                // instructions per emulated instruction; see benches/README.md.)
                 #[allow(unsafe_code)]
-                let op = unsafe { *cur.add(pc) };
+                let op = unsafe { *ops.get_unchecked(bank | pc) };
                 let (f, k) = (op.f, op.k);
                 pc = (pc + 1) & 0x1FFF;
                 match op.kind {
@@ -622,12 +617,12 @@ impl Mcu {
                     Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
                     Kind::BcfStatusBank => {
                         self.regs[ST] &= !(f);
-                        cur = base.wrapping_add(bank_of(self.regs[ST]));
+                        bank = bank_of(self.regs[ST]);
                         left -= 1;
                     }
                     Kind::BsfStatusBank => {
                         self.regs[ST] |= f;
-                        cur = base.wrapping_add(bank_of(self.regs[ST]));
+                        bank = bank_of(self.regs[ST]);
                         left -= 1;
                     }
                     Kind::ClrC => {
@@ -757,8 +752,6 @@ impl Mcu {
                     );
                     resync!();
                     ops = std::mem::take(&mut self.ops);
-                    base = ops.as_ptr();
-                    cur = base.wrapping_add(bank_of(self.regs[ST]));
                 }
                 if left <= 0 {
                     break;
