@@ -1,0 +1,139 @@
+//! The hot loop keeps PC, W, C/DC/Z and the bank in locals and writes them
+//! back only when something outside it runs (`exec.rs`); with an observer
+//! attached it writes them back and reloads them after every instruction.
+//! So a local that an instruction forgets to update (the bank after a
+//! RP0 change, the flags after a STATUS write) is repaired at once in the
+//! observed run and stays stale in the other: random programs that mix
+//! plain RAM, INDF, FSR and STATUS operands, skips, calls and a TMR0
+//! interrupt must leave both in the same state at every stop, with stops at
+//! every phase. (The instructions' semantics themselves are checked against
+//! the reference model in `core_model.rs`, the oracle traces and gpsim.)
+
+#[path = "core_util.rs"]
+mod util;
+
+use picsim_emulator::isa::Insn::{self, *};
+use picsim_emulator::Mcu;
+use proptest::prelude::*;
+use util::*;
+
+/// The state compared after every stop.
+fn state(m: &Mcu) -> (u64, u16, u8, u8, u8, u8, Vec<u8>) {
+    let ram = (0x20..0x24)
+        .chain(0xA0..0xA4)
+        .chain(0x120..0x124)
+        .chain(0x70..0x72)
+        .map(|a| m.peek(a))
+        .collect();
+    (
+        m.cycle(),
+        m.pc(),
+        m.w(),
+        m.status(),
+        m.peek(addr::FSR),
+        m.stack_depth(),
+        ram,
+    )
+}
+
+/// File operands: banked RAM, common RAM, INDF, FSR, STATUS.
+fn file() -> impl Strategy<Value = u8> {
+    prop_oneof![
+        0x20u8..0x24,
+        0x70u8..0x72,
+        Just(0x00),
+        Just(0x04),
+        Just(0x03)
+    ]
+}
+
+fn dest() -> impl Strategy<Value = picsim_emulator::isa::Dest> {
+    any::<bool>().prop_map(|d| if d { F } else { W })
+}
+
+/// One instruction of the body; `len` bounds GOTO targets (body indexes).
+fn insn(len: u16) -> impl Strategy<Value = Insn> {
+    prop_oneof![
+        (file(), dest()).prop_map(|(f, d)| Addwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Subwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Xorwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Movf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Incf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Rlf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Rrf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Swapf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Decfsz { f, d }),
+        file().prop_map(|f| Movwf { f }),
+        file().prop_map(|f| Clrf { f }),
+        (file(), 0u8..8).prop_map(|(f, b)| Bsf { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Bcf { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Btfsc { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Btfss { f, b }),
+        any::<u8>().prop_map(|k| Addlw { k }),
+        any::<u8>().prop_map(|k| Sublw { k }),
+        // FSR targets: RAM in banks 0-2, common RAM, STATUS, INDF itself.
+        prop::sample::select(vec![0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00])
+            .prop_map(|k| Movlw { k }),
+        (0..len).prop_map(|t| Goto { k: BODY + 6 + t }),
+        Just(Call { k: SUB }),
+    ]
+}
+
+const BODY: u16 = 0x20;
+const SUB: u16 = 0x10;
+
+/// Reset vector, an ISR that saves and restores W and STATUS and counts
+/// TMR0 overflows in 0x7F, a subroutine, a set-up that makes TMR0 count
+/// every cycle with its interrupt on, then the body, looping.
+fn chips(body: &[Insn]) -> (Mcu, Mcu) {
+    let isr = [
+        Movwf { f: 0x7C },
+        Swapf { f: 0x03, d: W },
+        Movwf { f: 0x7D },
+        Bcf { f: 0x0B, b: 2 },
+        Incf { f: 0x7F, d: F },
+        Swapf { f: 0x7D, d: W },
+        Movwf { f: 0x03 },
+        Swapf { f: 0x7C, d: F },
+        Swapf { f: 0x7C, d: W },
+        Retfie,
+    ];
+    let sub = [Xorlw { k: 0x3C }, Retlw { k: 0x11 }];
+    let mut main = vec![
+        Bsf { f: 3, b: 5 },
+        Movlw { k: 0x08 }, // OPTION_REG: TMR0 on Tcy, prescaler to the WDT
+        Movwf { f: 0x01 },
+        Bcf { f: 3, b: 5 },
+        Movlw { k: 0xA0 }, // INTCON: GIE | T0IE
+        Movwf { f: 0x0B },
+    ];
+    main.extend_from_slice(body);
+    main.push(Goto { k: BODY + 6 });
+    let blocks: [(u16, &[Insn]); 4] = [
+        (0, &[Goto { k: BODY }]),
+        (4, &isr),
+        (SUB, &sub),
+        (BODY, &main),
+    ];
+    (chip_blocks(&blocks), chip_blocks(&blocks))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn locals_and_registers_agree_at_every_stop(
+        body in (1u16..24).prop_flat_map(|n| proptest::collection::vec(insn(n), n as usize))
+    ) {
+        const STRIDES: [u64; 10] = [1, 2, 3, 5, 8, 13, 21, 34, 55, 89];
+        let (mut fast, mut observed) = chips(&body);
+        let mut seen = Count::default();
+        let mut limit = 0;
+        for i in 0..400 {
+            limit += STRIDES[i % STRIDES.len()] + (i / STRIDES.len()) as u64 % 3;
+            fast.run_until(limit);
+            observed.run_until_with(limit, &mut seen);
+            prop_assert_eq!(state(&fast), state(&observed), "at limit {}", limit);
+        }
+        prop_assert!(seen.insns > 1000);
+    }
+}
