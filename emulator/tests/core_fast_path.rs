@@ -1,8 +1,8 @@
 //! The hot loop keeps PC, W, C/DC/Z and the bank in locals and writes them
 //! back only when something outside it runs (`exec.rs`); with an observer
 //! attached it writes them back and reloads them after every instruction.
-//! So a local that an instruction forgets to update (the bank after a
-//! RP0 change, the flags after a STATUS write) is repaired at once in the
+//! So a cached value that an instruction forgets to update from the
+//! registers (the bank after an RP0 change) is repaired at once in the
 //! observed run and stays stale in the other: random programs that mix
 //! plain RAM, INDF, FSR and STATUS operands, skips, calls and a TMR0
 //! interrupt must leave both in the same state at every stop, with stops at
