@@ -137,3 +137,80 @@ proptest! {
         prop_assert!(seen.insns > 1000);
     }
 }
+
+/// Run `insns` (then a tight loop) in the fast path, without an observer.
+fn run(insns: &[Insn]) -> Mcu {
+    let mut all = insns.to_vec();
+    let end = all.len() as u16;
+    all.push(Goto { k: end });
+    let mut m = chip(&all);
+    m.run_until(200);
+    assert_eq!(m.pc(), end, "the program ran to its end");
+    m
+}
+
+#[test]
+fn flags_written_through_status_are_the_ones_later_instructions_use() {
+    // MOVWF STATUS with C = 1: RLF shifts it in.
+    let m = run(&[
+        Clrf { f: 0x20 },
+        Movlw { k: C },
+        Movwf { f: 0x03 },
+        Rlf { f: 0x20, d: F },
+    ]);
+    assert_eq!(m.peek(0x20), 0x01);
+    // MOVWF STATUS with Z = 1, C = 0: BTFSC STATUS,Z does not skip, BTFSC
+    // STATUS,C does.
+    let m = run(&[
+        Movlw { k: Z },
+        Movwf { f: 0x03 },
+        Btfsc { f: 0x03, b: 2 },
+        Incf { f: 0x21, d: F },
+        Btfsc { f: 0x03, b: 0 },
+        Incf { f: 0x22, d: F },
+    ]);
+    assert_eq!((m.peek(0x21), m.peek(0x22)), (1, 0));
+    // BSF STATUS,DC (the SFR path) is seen by MOVF STATUS,W.
+    let m = run(&[
+        Clrf { f: 0x03 },
+        Bsf { f: 0x03, b: 1 },
+        Movf { f: 0x03, d: W },
+    ]);
+    assert_eq!(m.w() & (C | DC), DC);
+    // Through INDF: FSR = STATUS, MOVWF INDF sets C; RLF of 0x80 gives
+    // 0x01 with C = 1, and RLF of that into W gives 0x03.
+    let m = run(&[
+        Movlw { k: 0x03 },
+        Movwf { f: 0x04 },
+        Movlw { k: C },
+        Movwf { f: 0x00 },
+        Movlw { k: 0x80 },
+        Movwf { f: 0x23 },
+        Rlf { f: 0x23, d: F },
+        Rlf { f: 0x23, d: W },
+    ]);
+    assert_eq!((m.peek(0x23), m.w()), (0x01, 0x03));
+}
+
+#[test]
+fn status_as_destination_keeps_the_flag_rule_in_the_fast_path() {
+    // INCF STATUS,F with STATUS = 0x1B (TO, PD, C, DC... = 0x18 | 0x03):
+    // only IRP:RP1:RP0 take the result (0x1C -> RP bits 0), Z from the
+    // result (not zero: Z = 0), C and DC unchanged (DS39582 §2.2.2.1).
+    let m = run(&[
+        Movlw { k: 0x03 },
+        Movwf { f: 0x03 },
+        Incf { f: 0x03, d: F },
+        Movf { f: 0x03, d: W },
+        Movwf { f: 0x24 },
+    ]);
+    assert_eq!(m.peek(0x24) & 0xE7, 0x03, "STATUS {:02X}", m.peek(0x24));
+    // CLRF STATUS: bank 0 and Z = 1, C kept.
+    let m = run(&[
+        Bsf { f: 0x03, b: 0 },
+        Bsf { f: 0x03, b: 5 },
+        Clrf { f: 0x03 },
+        Movf { f: 0x03, d: W },
+    ]);
+    assert_eq!(m.w() & 0xE7, Z | C);
+}
