@@ -140,7 +140,9 @@ impl Mcu {
                 self.regs[($k & 0x1FF) as usize]
             };
         }
-        // The data address INDF reaches: IRP:FSR.
+        // The data address INDF reaches: IRP:FSR (`Mcu::indirect_addr`,
+        // spelled out here: calling it made periph.asm and the firmware
+        // 5-8% slower at the same instruction count).
         macro_rules! indirect {
             () => {
                 ((((self.regs[ST] & status::IRP) as usize) << 1) | self.regs[FSR] as usize) & 0x1FF
@@ -228,6 +230,58 @@ impl Mcu {
         // store-to-load chain in DECFSZ/GOTO loops and flag polls), while a
         // predicted branch lets the host run ahead. (`cold_path` is the only
         // stable way to say so; it also lays out the skip out of line.)
+        // The operand of a byte-oriented instruction: class B storage or
+        // the SFR path.
+        macro_rules! operand {
+            (B, $k:expr) => {
+                ram!($k)
+            };
+            (S, $k:expr) => {
+                rd!($k)
+            };
+        }
+        // Its result to W or to f (with the STATUS-destination rule).
+        macro_rules! result {
+            ($c:ident, W, $k:expr, $v:expr) => {
+                w = $v
+            };
+            (B, F, $k:expr, $v:expr) => {
+                ram!($k) = $v
+            };
+            (S, F, $k:expr, $v:expr) => {
+                wr_flagged!($k, $v)
+            };
+        }
+        // One-cycle ALU operations, by the flags they set: `$r` computes the
+        // result from the operand's value `$a` (and W), for C/DC/Z and C as
+        // `(result, fx)`.
+        macro_rules! z_op {
+            ($c:ident, $d:ident, $k:expr, |$a:ident| $r:expr) => {{
+                let $a = operand!($c, $k);
+                let r = $r;
+                result!($c, $d, $k, r);
+                z = r;
+                left -= 1;
+            }};
+        }
+        macro_rules! cz_op {
+            ($c:ident, $d:ident, $k:expr, |$a:ident| $r:expr) => {{
+                let $a = operand!($c, $k);
+                let (r, x) = $r;
+                result!($c, $d, $k, r);
+                (z, fx) = (r, x);
+                left -= 1;
+            }};
+        }
+        macro_rules! c_op {
+            ($c:ident, $d:ident, $k:expr, |$a:ident| $r:expr) => {{
+                let $a = operand!($c, $k);
+                let (r, x) = $r;
+                result!($c, $d, $k, r);
+                fx = x;
+                left -= 1;
+            }};
+        }
         macro_rules! skip_if {
             ($cond:expr) => {
                 if $cond {
@@ -306,238 +360,50 @@ impl Mcu {
                 let (f, k) = (op.f, op.k);
                 pc = (pc + 1) & 0x1FFF;
                 match op.kind {
-                    Kind::AddwfBW => {
-                        (w, fx) = add(ram!(k), w);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::AddwfBF => {
-                        let r;
-                        (r, fx) = add(ram!(k), w);
-                        ram!(k) = r;
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::AddwfSW => {
-                        (w, fx) = add(rd!(k), w);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::AddwfSF => {
-                        let (r, x) = add(rd!(k), w);
-                        wr_flagged!(k, r);
-                        (z, fx) = (r, x);
-                        left -= 1;
-                    }
-                    Kind::SubwfBW => {
-                        (w, fx) = sub(ram!(k), w);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::SubwfBF => {
-                        let r;
-                        (r, fx) = sub(ram!(k), w);
-                        ram!(k) = r;
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::SubwfSW => {
-                        (w, fx) = sub(rd!(k), w);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::SubwfSF => {
-                        let (r, x) = sub(rd!(k), w);
-                        wr_flagged!(k, r);
-                        (z, fx) = (r, x);
-                        left -= 1;
-                    }
-                    Kind::AndwfBW => {
-                        w &= ram!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::AndwfBF => {
-                        ram!(k) &= w;
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::AndwfSW => {
-                        w &= rd!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::AndwfSF => {
-                        let r = rd!(k) & w;
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::IorwfBW => {
-                        w |= ram!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::IorwfBF => {
-                        ram!(k) |= w;
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::IorwfSW => {
-                        w |= rd!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::IorwfSF => {
-                        let r = rd!(k) | w;
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::XorwfBW => {
-                        w ^= ram!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::XorwfBF => {
-                        ram!(k) ^= w;
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::XorwfSW => {
-                        w ^= rd!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::XorwfSF => {
-                        let r = rd!(k) ^ w;
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::ComfBW => {
-                        w = !ram!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::ComfBF => {
-                        ram!(k) = !ram!(k);
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::ComfSW => {
-                        w = !rd!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::ComfSF => {
-                        let r = !rd!(k);
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::DecfBW => {
-                        w = ram!(k).wrapping_sub(1);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::DecfBF => {
-                        ram!(k) = ram!(k).wrapping_sub(1);
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::DecfSW => {
-                        w = rd!(k).wrapping_sub(1);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::DecfSF => {
-                        let r = rd!(k).wrapping_sub(1);
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::IncfBW => {
-                        w = ram!(k).wrapping_add(1);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::IncfBF => {
-                        ram!(k) = ram!(k).wrapping_add(1);
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::IncfSW => {
-                        w = rd!(k).wrapping_add(1);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::IncfSF => {
-                        let r = rd!(k).wrapping_add(1);
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::MovfBW => {
-                        w = ram!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::MovfBF => {
-                        z = ram!(k);
-                        left -= 1;
-                    }
-                    Kind::MovfSW => {
-                        w = rd!(k);
-                        z = w;
-                        left -= 1;
-                    }
-                    Kind::MovfSF => {
-                        let r = rd!(k);
-                        wr_flagged!(k, r);
-                        z = r;
-                        left -= 1;
-                    }
-                    Kind::RlfBW => {
-                        (w, fx) = rlf(ram!(k), fx);
-                        left -= 1;
-                    }
-                    Kind::RlfBF => {
-                        let r;
-                        (r, fx) = rlf(ram!(k), fx);
-                        ram!(k) = r;
-                        left -= 1;
-                    }
-                    Kind::RlfSW => {
-                        (w, fx) = rlf(rd!(k), fx);
-                        left -= 1;
-                    }
-                    Kind::RlfSF => {
-                        let (r, x) = rlf(rd!(k), fx);
-                        wr_flagged!(k, r);
-                        fx = (fx & !0x100) | (x & 0x100);
-                        left -= 1;
-                    }
-                    Kind::RrfBW => {
-                        (w, fx) = rrf(ram!(k), fx);
-                        left -= 1;
-                    }
-                    Kind::RrfBF => {
-                        let r;
-                        (r, fx) = rrf(ram!(k), fx);
-                        ram!(k) = r;
-                        left -= 1;
-                    }
-                    Kind::RrfSW => {
-                        (w, fx) = rrf(rd!(k), fx);
-                        left -= 1;
-                    }
-                    Kind::RrfSF => {
-                        let (r, x) = rrf(rd!(k), fx);
-                        wr_flagged!(k, r);
-                        fx = (fx & !0x100) | (x & 0x100);
-                        left -= 1;
-                    }
+                    Kind::AddwfBW => cz_op!(B, W, k, |a| add(a, w)),
+                    Kind::AddwfBF => cz_op!(B, F, k, |a| add(a, w)),
+                    Kind::AddwfSW => cz_op!(S, W, k, |a| add(a, w)),
+                    Kind::AddwfSF => cz_op!(S, F, k, |a| add(a, w)),
+                    Kind::SubwfBW => cz_op!(B, W, k, |a| sub(a, w)),
+                    Kind::SubwfBF => cz_op!(B, F, k, |a| sub(a, w)),
+                    Kind::SubwfSW => cz_op!(S, W, k, |a| sub(a, w)),
+                    Kind::SubwfSF => cz_op!(S, F, k, |a| sub(a, w)),
+                    Kind::AndwfBW => z_op!(B, W, k, |a| a & w),
+                    Kind::AndwfBF => z_op!(B, F, k, |a| a & w),
+                    Kind::AndwfSW => z_op!(S, W, k, |a| a & w),
+                    Kind::AndwfSF => z_op!(S, F, k, |a| a & w),
+                    Kind::IorwfBW => z_op!(B, W, k, |a| a | w),
+                    Kind::IorwfBF => z_op!(B, F, k, |a| a | w),
+                    Kind::IorwfSW => z_op!(S, W, k, |a| a | w),
+                    Kind::IorwfSF => z_op!(S, F, k, |a| a | w),
+                    Kind::XorwfBW => z_op!(B, W, k, |a| a ^ w),
+                    Kind::XorwfBF => z_op!(B, F, k, |a| a ^ w),
+                    Kind::XorwfSW => z_op!(S, W, k, |a| a ^ w),
+                    Kind::XorwfSF => z_op!(S, F, k, |a| a ^ w),
+                    Kind::ComfBW => z_op!(B, W, k, |a| !a),
+                    Kind::ComfBF => z_op!(B, F, k, |a| !a),
+                    Kind::ComfSW => z_op!(S, W, k, |a| !a),
+                    Kind::ComfSF => z_op!(S, F, k, |a| !a),
+                    Kind::DecfBW => z_op!(B, W, k, |a| a.wrapping_sub(1)),
+                    Kind::DecfBF => z_op!(B, F, k, |a| a.wrapping_sub(1)),
+                    Kind::DecfSW => z_op!(S, W, k, |a| a.wrapping_sub(1)),
+                    Kind::DecfSF => z_op!(S, F, k, |a| a.wrapping_sub(1)),
+                    Kind::IncfBW => z_op!(B, W, k, |a| a.wrapping_add(1)),
+                    Kind::IncfBF => z_op!(B, F, k, |a| a.wrapping_add(1)),
+                    Kind::IncfSW => z_op!(S, W, k, |a| a.wrapping_add(1)),
+                    Kind::IncfSF => z_op!(S, F, k, |a| a.wrapping_add(1)),
+                    Kind::MovfBW => z_op!(B, W, k, |a| a),
+                    Kind::MovfBF => z_op!(B, F, k, |a| a),
+                    Kind::MovfSW => z_op!(S, W, k, |a| a),
+                    Kind::MovfSF => z_op!(S, F, k, |a| a),
+                    Kind::RlfBW => c_op!(B, W, k, |a| rlf(a, fx)),
+                    Kind::RlfBF => c_op!(B, F, k, |a| rlf(a, fx)),
+                    Kind::RlfSW => c_op!(S, W, k, |a| rlf(a, fx)),
+                    Kind::RlfSF => c_op!(S, F, k, |a| rlf(a, fx)),
+                    Kind::RrfBW => c_op!(B, W, k, |a| rrf(a, fx)),
+                    Kind::RrfBF => c_op!(B, F, k, |a| rrf(a, fx)),
+                    Kind::RrfSW => c_op!(S, W, k, |a| rrf(a, fx)),
+                    Kind::RrfSF => c_op!(S, F, k, |a| rrf(a, fx)),
                     Kind::SwapfBW => {
                         w = ram!(k).rotate_left(4);
                         left -= 1;
