@@ -47,10 +47,6 @@ fn file() -> impl Strategy<Value = u8> {
     ]
 }
 
-fn dest() -> impl Strategy<Value = picsim_emulator::isa::Dest> {
-    any::<bool>().prop_map(|d| if d { F } else { W })
-}
-
 /// One instruction of the body; `len` bounds GOTO targets (body indexes).
 fn insn(len: u16) -> impl Strategy<Value = Insn> {
     prop_oneof![

@@ -170,10 +170,6 @@ fn file() -> impl Strategy<Value = u8> {
     prop::sample::select(FILES.to_vec())
 }
 
-fn dest() -> impl Strategy<Value = Dest> {
-    prop_oneof![Just(Dest::W), Just(Dest::F)]
-}
-
 /// One "op": usually one instruction; FSR loads are `nop; movlw k; movwf
 /// FSR` so that a skip before them can only skip the NOP.
 fn op() -> impl Strategy<Value = Vec<Insn>> {

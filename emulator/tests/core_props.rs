@@ -203,10 +203,6 @@ fn rlf_rrf_exhaustive_nine_bit_rotation() {
 
 // ------------------------------------------------------------------ proptest
 
-fn dest() -> impl Strategy<Value = Dest> {
-    prop_oneof![Just(Dest::W), Just(Dest::F)]
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 

@@ -3,8 +3,9 @@
 #![allow(dead_code)]
 
 use picsim_emulator::image::Image;
-use picsim_emulator::isa::{encode, Insn};
+use picsim_emulator::isa::{encode, Dest, Insn};
 use picsim_emulator::{Mcu, McuOptions, Observer, Step};
+use proptest::prelude::*;
 
 #[allow(unused_imports)]
 pub use picsim_emulator::isa::Dest::{F, W};
@@ -18,6 +19,11 @@ pub const CFG: u16 = 0x3F72;
 
 /// TO and PD as after power-on: OR this into any STATUS a test pokes.
 pub const TOPD: u8 = TO | PD;
+
+/// Either destination of a byte-oriented instruction (for proptests).
+pub fn dest() -> impl Strategy<Value = Dest> {
+    prop_oneof![Just(Dest::W), Just(Dest::F)]
+}
 
 /// An image with `insns` at `org..` (the rest erased).
 pub fn image_at(org: u16, insns: &[Insn]) -> Image {
