@@ -9,8 +9,8 @@
 //!   (`z` holds the last Z-affecting result), C is bit 8 and DC bit 4 of
 //!   `fx` (for an addition `fx = a ^ b ^ (a + b)`, whose bits 8 and 4 are
 //!   the carries out of bits 7 and 3); IRP, RP1:RP0, TO and PD stay in the
-//!   STATUS register, and `bank` caches RP1:RP0 as the offset of that bank's
-//!   copy of the predecoded program.
+//!   STATUS register, and `code` is the copy of the predecoded program for
+//!   the current RP1:RP0 (the fetch is `code[pc]`).
 //!
 //! Everything that is not plain RAM or a side-effect-free SFR read leaves
 //! the fast path through `sync!`/`resync!`, which write the locals back to
@@ -25,7 +25,7 @@
 //! the cycle counts are the ones documented in `mcu.rs`.
 
 use crate::mcu::{intcon, status, Mcu, Observer, Step, SPECIAL};
-use crate::ops::Kind;
+use crate::ops::{self, Kind};
 use crate::sfr::addr;
 
 /// `a + b`: the result and its `fx` (C in bit 8, DC in bit 4).
@@ -73,11 +73,11 @@ fn status_out(stored: u8, z: u8, fx: u32) -> u8 {
     (stored & 0xF8) | zf | ((fx >> 3) & 2) as u8 | ((fx >> 8) & 1) as u8
 }
 
-/// RP1:RP0 of a STATUS value as the offset of its bank's copy of the
-/// predecoded program (`ops.rs`).
+/// Where the predecoded program's copy for the RP1:RP0 of a STATUS value
+/// starts (`ops.rs`).
 #[inline(always)]
 fn bank_of(st: u8) -> usize {
-    ((st & 0x60) as usize) << 8
+    ops::index(u16::from(st & 0x60) >> 5, 0)
 }
 
 /// The count-down window from `cycle` to `next`: `(end, left)`.
@@ -101,12 +101,12 @@ impl Mcu {
         // address after every call); it goes back before anything that may
         // use it (events can rewrite flash) and on every exit.
         let mut ops = std::mem::take(&mut self.ops);
-        assert_eq!(ops.len(), 4 << 13);
+        assert_eq!(ops.len(), 4 * ops::BANK_STRIDE);
         let mut pc = (self.pc & 0x1FFF) as usize;
         let mut w = self.w;
         let (mut end, mut left) = window(self.cycle, self.next_event);
         let (mut z, mut fx) = flags_in(self.regs[ST]);
-        let mut bank = bank_of(self.regs[ST]);
+        let mut code = &ops[bank_of(self.regs[ST])..];
 
         // The cycle counter.
         macro_rules! now {
@@ -117,7 +117,7 @@ impl Mcu {
         // Write the locals back before a call that may read or change them.
         macro_rules! sync {
             () => {
-                self.pc = pc as u16;
+                self.pc = (pc & 0x1FFF) as u16;
                 self.w = w;
                 self.cycle = now!();
                 self.regs[ST] = status_out(self.regs[ST], z, fx);
@@ -131,7 +131,7 @@ impl Mcu {
                 w = self.w;
                 (end, left) = window(self.cycle, self.next_event);
                 (z, fx) = flags_in(self.regs[ST]);
-                bank = bank_of(self.regs[ST]);
+                code = &ops[bank_of(self.regs[ST])..];
             };
         }
         // A class B operand (its storage slot) as a place.
@@ -177,7 +177,7 @@ impl Mcu {
                     // A read needs the PC (PCL) and the cycle (timers) and
                     // changes neither W nor STATUS nor the PC, but it may
                     // move an event (reading RCREG or PORTB).
-                    self.pc = pc as u16;
+                    self.pc = (pc & 0x1FFF) as u16;
                     self.cycle = now!();
                     let v = self.read_special(s);
                     (end, left) = window(self.cycle, self.next_event);
@@ -197,7 +197,7 @@ impl Mcu {
                     let st = (self.regs[ST] & 0x18) | (v & 0xE7);
                     self.regs[ST] = st;
                     (z, fx) = flags_in(st);
-                    bank = bank_of(st);
+                    code = &ops[bank_of(st)..];
                 } else {
                     sync!();
                     self.write_special(s, v);
@@ -217,7 +217,7 @@ impl Mcu {
                 } else if s == SPECIAL | addr::STATUS {
                     let st = (self.regs[ST] & 0x1F) | (v & 0xE0);
                     self.regs[ST] = st;
-                    bank = bank_of(st);
+                    code = &ops[bank_of(st)..];
                 } else {
                     sync!();
                     self.write_special(s, v);
@@ -286,7 +286,7 @@ impl Mcu {
             ($cond:expr) => {
                 if $cond {
                     std::hint::cold_path();
-                    pc = (pc + 1) & 0x1FFF;
+                    pc += 1;
                     2
                 } else {
                     1
@@ -298,7 +298,7 @@ impl Mcu {
         macro_rules! skip_on_flag {
             ($cond:expr) => {
                 if $cond {
-                    pc = (pc + 1) & 0x1FFF;
+                    pc += 1;
                     2
                 } else {
                     1
@@ -338,7 +338,9 @@ impl Mcu {
             };
         }
 
-        // Every assignment to `pc` keeps it within 13 bits. The window is
+        // `pc` is at most 0x2001: every jump masks it to 13 bits, and it
+        // only runs past 0x1FFF by the increment after a fetch at 0x1FFF
+        // and a skip, onto the wrap entries (`ops.rs`). The window is
         // tested at the end of each step, where the decrement has just set
         // the flags.
         if left > 0 {
@@ -350,15 +352,16 @@ impl Mcu {
                 }
                 let at = pc as u16;
                 let start = now!();
-                debug_assert!(bank | pc < ops.len());
-                // SAFETY: `ops.len()` is 4 << 13 (checked on entry), `bank` is
-                // RP1:RP0 << 13 and every assignment to `pc` masks it to 13
-                // bits. (The bounds check this skips costs 2 of the ~20 host
-                // instructions per emulated instruction; see benches/README.md.)
+                debug_assert!(pc < code.len());
+                // SAFETY: `ops.len()` is 4 * BANK_STRIDE (checked on entry),
+                // `code` starts at a multiple of BANK_STRIDE below that, so it
+                // holds at least BANK_STRIDE ops, and `pc` is at most 0x2001
+                // (see above). (The bounds check this skips costs 2 of the ~17
+                // host instructions per emulated instruction; benches/README.md.)
                 #[allow(unsafe_code)]
-                let op = unsafe { *ops.get_unchecked(bank | pc) };
+                let op = unsafe { *code.get_unchecked(pc) };
                 let (f, k) = (op.f, op.k);
-                pc = (pc + 1) & 0x1FFF;
+                pc += 1;
                 match op.kind {
                     Kind::AddwfBW => cz_op!(B, W, k, |a| add(a, w)),
                     Kind::AddwfBF => cz_op!(B, F, k, |a| add(a, w)),
@@ -483,12 +486,12 @@ impl Mcu {
                     Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
                     Kind::BcfStatusBank => {
                         self.regs[ST] &= !(f);
-                        bank = bank_of(self.regs[ST]);
+                        code = &ops[bank_of(self.regs[ST])..];
                         left -= 1;
                     }
                     Kind::BsfStatusBank => {
                         self.regs[ST] |= f;
-                        bank = bank_of(self.regs[ST]);
+                        code = &ops[bank_of(self.regs[ST])..];
                         left -= 1;
                     }
                     Kind::ClrC => {
@@ -546,7 +549,7 @@ impl Mcu {
                         left -= 2;
                     }
                     Kind::Call => {
-                        self.push(pc as u16, now!(), at!());
+                        self.push((pc & 0x1FFF) as u16, now!(), at!());
                         pc = page!(k);
                         left -= 2;
                     }
@@ -599,6 +602,10 @@ impl Mcu {
                         resync!();
                         left -= 1;
                     }
+                    Kind::Wrap => {
+                        pc = k as usize;
+                        continue;
+                    }
                 }
                 // (A PCL write has already added its extra cycle.)
                 if O::ACTIVE {
@@ -616,8 +623,8 @@ impl Mcu {
                             op,
                         },
                     );
-                    resync!();
                     ops = std::mem::take(&mut self.ops);
+                    resync!();
                 }
                 if left <= 0 {
                     break;

@@ -36,7 +36,7 @@
 
 use crate::config::Config;
 use crate::image::{Image, EEPROM_BYTES, PROGRAM_WORDS};
-use crate::ops::{predecode, Maps, Op};
+use crate::ops::{predecode_all, Maps, Op};
 use crate::periph::{Event, Peripherals, EVENT_COUNT};
 use crate::pins::{Pin, PinEdge};
 use crate::sfr::{self, addr, Location, SFRS};
@@ -217,7 +217,7 @@ pub struct Mcu {
     pub(crate) w: u8,
     pub(crate) break_pc: u16,
     /// The program predecoded for the hot loop, one copy per RP1:RP0 bank:
-    /// `ops[bank << 13 | pc]` (`ops.rs`). Taken out of the struct while the
+    /// `ops[ops::index(bank, pc)]` (`ops.rs`). Taken out of the struct while the
     /// hot loop runs (see `exec.rs`).
     pub(crate) ops: Box<[Op]>,
     /// Data address → slot for reads ([`slot_maps`]).
@@ -281,10 +281,7 @@ impl Mcu {
             read: &rmap,
             write: &wmap,
         };
-        let ops: Box<[Op]> = (0..4)
-            .flat_map(|bank| words.iter().map(move |&w| (w, bank)))
-            .map(|(w, bank)| predecode(w, bank, &maps))
-            .collect();
+        let ops = predecode_all(&words, &maps);
         let mut eeprom = [0xFFu8; EEPROM_BYTES];
         for (e, v) in eeprom.iter_mut().zip(&image.eeprom) {
             if let Some(v) = v {

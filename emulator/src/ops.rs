@@ -8,8 +8,10 @@
 //! # One program per bank
 //! Each word is decoded four times, once for each RP1:RP0 bank, so the
 //! operand is resolved too: the hot loop fetches from the copy of the
-//! current bank (`ops[bank << 13 | pc]`) and switches copies when RP1:RP0
-//! change.
+//! current bank (`ops[index(bank, pc)]`) and switches copies when RP1:RP0
+//! change. Each copy ends in two [`Kind::Wrap`] entries at 0x2000 and
+//! 0x2001, where the PC lands after the last word (or a skip over it), so
+//! the loop increments the PC without masking it.
 //!
 //! # Operand classes
 //! - **B** (plain storage): in this bank the operand is a storage slot with
@@ -137,6 +139,34 @@ pub(crate) enum Kind {
     Option,
     /// TRIS 5..7: `f` = the register (TRISA..TRISC at 0x80 | f).
     Tris,
+    /// Not an instruction: the PC ran past 0x1FFF (`k` = where it wraps to,
+    /// 0x0000 or 0x0001). Takes no time.
+    Wrap,
+}
+
+/// Entries per bank copy (a power of two above 0x2001).
+pub(crate) const BANK_STRIDE: usize = 1 << 14;
+
+/// Where the op for `pc` runs with RP1:RP0 = `bank` (`pc` may be 0x2000 or
+/// 0x2001, the wrap entries).
+#[inline(always)]
+pub(crate) fn index(bank: u16, pc: usize) -> usize {
+    (bank as usize) * BANK_STRIDE + pc
+}
+
+/// The program `words` predecoded for the four banks, with the wrap
+/// entries (see the module doc); the rest of each copy is never reached.
+pub(crate) fn predecode_all(words: &[u16], maps: &Maps) -> Box<[Op]> {
+    let mut ops = vec![Op::new(Kind::Nop, 0, 0); 4 * BANK_STRIDE].into_boxed_slice();
+    for bank in 0..4u16 {
+        for (pc, &w) in words.iter().enumerate() {
+            ops[index(bank, pc)] = predecode(w, bank, maps);
+        }
+        let end = index(bank, words.len());
+        ops[end] = Op::new(Kind::Wrap, 0, 0);
+        ops[end + 1] = Op::new(Kind::Wrap, 0, 1);
+    }
+    ops
 }
 
 /// One predecoded instruction: `k` is the operand's storage slot (class B),

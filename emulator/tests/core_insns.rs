@@ -962,6 +962,32 @@ fn pc_wraps_at_end_of_program_memory() {
     assert_eq!(m.pc(), 0x0010);
 }
 
+#[test]
+fn pc_wraps_inside_one_run() {
+    // The wrap costs no cycle and is no instruction: one run of 4 cycles
+    // executes 0x1FFE, 0x1FFF (a taken skip over 0x0000), 0x0001.
+    let program: &[(u16, &[Insn])] = &[
+        (0x1FFE, &[Movlw { k: 1 }, Btfss { f: 3, b: 3 }]), // PD = 1: skip
+        (0x0000, &[Addlw { k: 0x10 }, Addlw { k: 1 }, Goto { k: 2 }]),
+    ];
+    for observed in [false, true] {
+        let mut m = chip_blocks(program);
+        m.set_pc(0x1FFE);
+        let mut n = Count::default();
+        if observed {
+            m.run_until_with(4, &mut n);
+            assert_eq!(n.insns, 3);
+        } else {
+            m.run_until(4);
+        }
+        assert_eq!(
+            (m.cycle(), m.pc(), m.w()),
+            (4, 0x0002, 2),
+            "observed {observed}"
+        );
+    }
+}
+
 // ---------------------------------------------------------------- STATUS as destination
 
 #[test]

@@ -169,7 +169,7 @@ impl Mcu {
                     write: &self.wmap,
                 };
                 for bank in 0..4u16 {
-                    self.ops[(bank as usize) << 13 | a] = crate::ops::predecode(x, bank, &maps);
+                    self.ops[crate::ops::index(bank, a)] = crate::ops::predecode(x, bank, &maps);
                 }
             }
             self.regs[addr::EECON1 as usize] &= !WR;
