@@ -25,7 +25,7 @@
 //! the cycle counts are the ones documented in `mcu.rs`.
 
 use crate::mcu::{intcon, status, Mcu, Observer, Step, SPECIAL};
-use crate::ops::{self, Kind};
+use crate::ops::{self, Kind, Op};
 use crate::sfr::addr;
 
 /// `a + b`: the result and its `fx` (C in bit 8, DC in bit 4).
@@ -80,6 +80,12 @@ fn bank_of(st: u8) -> usize {
     ops::index(u16::from(st & 0x60) >> 5, 0)
 }
 
+/// The predecoded program's copy for the RP1:RP0 of a STATUS value.
+#[inline(always)]
+fn copy_of(ops: &[Op], st: u8) -> &[Op; ops::BANK_STRIDE] {
+    ops[bank_of(st)..].first_chunk().expect("four bank copies")
+}
+
 /// The count-down window from `cycle` to `next`: `(end, left)`.
 #[inline(always)]
 fn window(cycle: u64, next: u64) -> (u64, i64) {
@@ -106,7 +112,7 @@ impl Mcu {
         let mut w = self.w;
         let (mut end, mut left) = window(self.cycle, self.next_event);
         let (mut z, mut fx) = flags_in(self.regs[ST]);
-        let mut code = &ops[bank_of(self.regs[ST])..];
+        let mut code = copy_of(&ops, self.regs[ST]);
 
         // The cycle counter.
         macro_rules! now {
@@ -131,13 +137,25 @@ impl Mcu {
                 w = self.w;
                 (end, left) = window(self.cycle, self.next_event);
                 (z, fx) = flags_in(self.regs[ST]);
-                code = &ops[bank_of(self.regs[ST])..];
+                code = copy_of(&ops, self.regs[ST]);
             };
         }
         // A class B operand (its storage slot) as a place.
         macro_rules! ram {
             ($k:expr) => {
-                self.regs[($k & 0x1FF) as usize]
+                *{
+                    let i = $k as usize;
+                    debug_assert!(i < self.regs.len());
+                    // SAFETY: a class B `k` is a storage slot of the slot
+                    // maps (`ops::Maps::operand`), all below 512, the length
+                    // of `regs`. (The mask or bounds check this skips cost
+                    // 0.7 host instructions per emulated cycle on loop.asm,
+                    // benches/README.md.)
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        self.regs.get_unchecked_mut(i)
+                    }
+                }
             };
         }
         // The data address INDF reaches: IRP:FSR (`Mcu::indirect_addr`,
@@ -148,22 +166,27 @@ impl Mcu {
                 ((((self.regs[ST] & status::IRP) as usize) << 1) | self.regs[FSR] as usize) & 0x1FF
             };
         }
-        // The slot a class S operand reaches through `map`, with INDF
-        // followed when its target is plain or STATUS.
+        // The slot a class S operand reaches through `map`; for INDF
+        // (`ops::INDIRECT`) the slot of its target.
         macro_rules! slot {
             ($map:ident, $a:expr) => {{
-                let s = self.$map[($a & 0x1FF) as usize];
-                if s == SPECIAL | addr::INDF {
-                    let t = self.$map[indirect!()];
-                    if t & SPECIAL == 0 || t == SPECIAL | addr::STATUS {
-                        t
-                    } else {
-                        s
-                    }
+                if $a & ops::INDIRECT != 0 {
+                    self.$map[indirect!()]
                 } else {
-                    s
+                    self.$map[($a & 0x1FF) as usize]
                 }
             }};
+        }
+        // What the SFR path is given for slot `s` of operand `$a`: INDF
+        // itself when INDF reaches an SFR (`periph` follows it).
+        macro_rules! special {
+            ($a:expr, $s:expr) => {
+                if $a & ops::INDIRECT != 0 {
+                    SPECIAL | addr::INDF
+                } else {
+                    $s
+                }
+            };
         }
         // Read a class S operand.
         macro_rules! rd {
@@ -179,7 +202,7 @@ impl Mcu {
                     // move an event (reading RCREG or PORTB).
                     self.pc = (pc & 0x1FFF) as u16;
                     self.cycle = now!();
-                    let v = self.read_special(s);
+                    let v = self.read_special(special!($f, s));
                     (end, left) = window(self.cycle, self.next_event);
                     v
                 }
@@ -197,10 +220,10 @@ impl Mcu {
                     let st = (self.regs[ST] & 0x18) | (v & 0xE7);
                     self.regs[ST] = st;
                     (z, fx) = flags_in(st);
-                    code = &ops[bank_of(st)..];
+                    code = copy_of(&ops, st);
                 } else {
                     sync!();
-                    self.write_special(s, v);
+                    self.write_special(special!($f, s), v);
                     resync!();
                 }
             }};
@@ -217,10 +240,10 @@ impl Mcu {
                 } else if s == SPECIAL | addr::STATUS {
                     let st = (self.regs[ST] & 0x1F) | (v & 0xE0);
                     self.regs[ST] = st;
-                    code = &ops[bank_of(st)..];
+                    code = copy_of(&ops, st);
                 } else {
                     sync!();
-                    self.write_special(s, v);
+                    self.write_special(special!($f, s), v);
                     resync!();
                 }
             }};
@@ -486,12 +509,12 @@ impl Mcu {
                     Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
                     Kind::BcfStatusBank => {
                         self.regs[ST] &= !(f);
-                        code = &ops[bank_of(self.regs[ST])..];
+                        code = copy_of(&ops, self.regs[ST]);
                         left -= 1;
                     }
                     Kind::BsfStatusBank => {
                         self.regs[ST] |= f;
-                        code = &ops[bank_of(self.regs[ST])..];
+                        code = copy_of(&ops, self.regs[ST]);
                         left -= 1;
                     }
                     Kind::ClrC => {

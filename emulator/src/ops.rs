@@ -144,6 +144,11 @@ pub(crate) enum Kind {
     Wrap,
 }
 
+/// Flag in the `k` of a class S op whose operand is INDF (the 9-bit address
+/// stays in the low bits), so the hot loop goes straight to the indirect
+/// target.
+pub(crate) const INDIRECT: u16 = 0x8000;
+
 /// Entries per bank copy (a power of two above 0x2001).
 pub(crate) const BANK_STRIDE: usize = 1 << 14;
 
@@ -211,6 +216,7 @@ impl Maps<'_> {
             Access::ReadWrite => r & SPECIAL == 0 && r == w,
         };
         match (plain, access) {
+            (false, _) if f & 0x7F == 0 => (false, INDIRECT | a),
             (false, _) => (false, a),
             (true, Access::Write) => (true, w),
             (true, _) => (true, r),
@@ -325,6 +331,17 @@ mod tests {
     }
 
     #[test]
+    fn plain_slots_index_storage() {
+        // The hot loop indexes `regs` (512 bytes) with a class B `k`
+        // unchecked: every plain entry of the slot maps must be inside it.
+        let (read, write) = crate::mcu::slot_maps();
+        for s in read.iter().chain(&write) {
+            assert!(s & SPECIAL != 0 || *s < 512, "slot {s:#x}");
+        }
+        assert!(read.iter().any(|&s| s & SPECIAL == 0));
+    }
+
+    #[test]
     fn operands_resolve_per_bank() {
         // ADDWF 0x20,F in banks 0 and 1: RAM 0x020 / 0x0A0.
         assert_eq!(op(0x07A0, 0), Op::new(Kind::AddwfBF, 0, 0x020));
@@ -334,7 +351,7 @@ mod tests {
         // INCF FSR,F in bank 2: plain in every bank.
         assert_eq!(op(0x0A84, 2), Op::new(Kind::IncfBF, 0, 0x004));
         // ADDWF INDF,F in bank 1: the SFR path with address 0x080.
-        assert_eq!(op(0x0780, 1), Op::new(Kind::AddwfSF, 0, 0x080));
+        assert_eq!(op(0x0780, 1), Op::new(Kind::AddwfSF, 0, INDIRECT | 0x080));
         // MOVWF 0x10: T1CON (SFR path) in bank 0, RAM 0x110 in bank 2.
         assert_eq!(op(0x0090, 0), Op::new(Kind::MovwfS, 0, 0x010));
         assert_eq!(op(0x0090, 2), Op::new(Kind::MovwfB, 0, 0x110));
