@@ -343,6 +343,29 @@ impl Mcu {
                 }
             }};
         }
+        // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
+        // step when it starts inside the window and nothing watches single
+        // instructions (an observer, a breakpoint on the GOTO); else the
+        // counter instruction runs alone. Evaluates to the cycles.
+        macro_rules! counted_loop {
+            ($k:expr, $r:expr) => {{
+                let r = $r;
+                ram!($k) = r;
+                if r == 0 {
+                    std::hint::cold_path();
+                    pc += 1;
+                    2
+                } else if O::ACTIVE || BRK || left < 2 {
+                    1
+                } else {
+                    // SAFETY as for the fetch: `pc` is at most 0x2000 here.
+                    #[allow(unsafe_code)]
+                    let goto = unsafe { code.get_unchecked(pc) };
+                    pc = page!(goto.k);
+                    3
+                }
+            }};
+        }
         macro_rules! to_w {
             ($f:expr, $v:expr) => {
                 w = $v
@@ -455,6 +478,8 @@ impl Mcu {
                         ram!(k) = ram!(k).wrapping_sub(1);
                         left -= skip_if!(ram!(k) == 0);
                     }
+                    Kind::DecfszGoto => left -= counted_loop!(k, ram!(k).wrapping_sub(1)),
+                    Kind::IncfszGoto => left -= counted_loop!(k, ram!(k).wrapping_add(1)),
                     Kind::DecfszSW => left -= skip_s!(k, rd!(k).wrapping_sub(1), to_w),
                     Kind::DecfszSF => left -= skip_s!(k, rd!(k).wrapping_sub(1), wr),
                     Kind::IncfszBW => {

@@ -139,6 +139,11 @@ pub(crate) enum Kind {
     Option,
     /// TRIS 5..7: `f` = the register (TRISA..TRISC at 0x80 | f).
     Tris,
+    /// DECFSZ/INCFSZ f,F on plain storage whose next word is a GOTO: the
+    /// counted loop, run as one op (`fuse`); `k` = the slot, the target is
+    /// the GOTO's.
+    DecfszGoto,
+    IncfszGoto,
     /// Not an instruction: the PC ran past 0x1FFF (`k` = where it wraps to,
     /// 0x0000 or 0x0001). Takes no time.
     Wrap,
@@ -170,8 +175,37 @@ pub(crate) fn predecode_all(words: &[u16], maps: &Maps) -> Box<[Op]> {
         let end = index(bank, words.len());
         ops[end] = Op::new(Kind::Wrap, 0, 0);
         ops[end + 1] = Op::new(Kind::Wrap, 0, 1);
+        for pc in 0..words.len() {
+            fuse(&mut ops[index(bank, pc)..]);
+        }
     }
     ops
+}
+
+/// Firmware wrote program memory: predecode `words` at `base` again in
+/// every bank copy, and the fused pairs around them.
+pub(crate) fn rewrite(ops: &mut [Op], base: usize, words: &[u16], maps: &Maps) {
+    for bank in 0..4u16 {
+        for (i, &w) in words.iter().enumerate() {
+            ops[index(bank, base + i)] = predecode(w, bank, maps);
+        }
+        for pc in base.saturating_sub(1)..base + words.len() {
+            fuse(&mut ops[index(bank, pc)..]);
+        }
+    }
+}
+
+/// Fuse `ops[0]` with `ops[1]` when they are a counted loop's DECFSZ/INCFSZ
+/// f,F and GOTO, or undo that when they no longer are.
+fn fuse(ops: &mut [Op]) {
+    let goto_next = ops[1].kind == Kind::Goto;
+    ops[0].kind = match ops[0].kind {
+        Kind::DecfszBF | Kind::DecfszGoto if goto_next => Kind::DecfszGoto,
+        Kind::IncfszBF | Kind::IncfszGoto if goto_next => Kind::IncfszGoto,
+        Kind::DecfszGoto => Kind::DecfszBF,
+        Kind::IncfszGoto => Kind::IncfszBF,
+        k => k,
+    };
 }
 
 /// One predecoded instruction: `k` is the operand's storage slot (class B),
@@ -328,6 +362,33 @@ mod tests {
                 write: &m.1,
             },
         )
+    }
+
+    #[test]
+    fn counted_loops_fuse_and_flash_writes_refuse_them() {
+        let (read, write) = crate::mcu::slot_maps();
+        let maps = Maps {
+            read: &read,
+            write: &write,
+        };
+        // 0: DECFSZ 0x20,F / 1: GOTO 0 / 2: INCFSZ 0x20,F / 3: NOP
+        let mut words = vec![0u16; 0x2000];
+        words[..3].copy_from_slice(&[0x0BA0, 0x2800, 0x0FA0]);
+        let mut ops = predecode_all(&words, &maps);
+        for bank in 0..4 {
+            assert_eq!(ops[index(bank, 0)].kind, Kind::DecfszGoto);
+            assert_eq!(ops[index(bank, 2)].kind, Kind::IncfszBF);
+        }
+        // The GOTO becomes a NOP and the NOP at 3 a GOTO.
+        rewrite(&mut ops, 1, &[0x0000], &maps);
+        rewrite(&mut ops, 3, &[0x2800], &maps);
+        for bank in 0..4 {
+            assert_eq!(ops[index(bank, 0)].kind, Kind::DecfszBF);
+            assert_eq!(ops[index(bank, 2)].kind, Kind::IncfszGoto);
+        }
+        // A DECFSZ written in front of a GOTO fuses.
+        rewrite(&mut ops, 2, &[0x0BA0], &maps);
+        assert_eq!(ops[index(1, 2)].kind, Kind::DecfszGoto);
     }
 
     #[test]

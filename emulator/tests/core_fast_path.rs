@@ -59,6 +59,7 @@ fn insn(len: u16) -> impl Strategy<Value = Insn> {
         (file(), dest()).prop_map(|(f, d)| Rrf { f, d }),
         (file(), dest()).prop_map(|(f, d)| Swapf { f, d }),
         (file(), dest()).prop_map(|(f, d)| Decfsz { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Incfsz { f, d }),
         file().prop_map(|f| Movwf { f }),
         file().prop_map(|f| Clrf { f }),
         (file(), 0u8..8).prop_map(|(f, b)| Bsf { f, b }),
@@ -132,6 +133,38 @@ proptest! {
         }
         prop_assert!(seen.insns > 1000);
     }
+}
+
+#[test]
+fn counted_loops_stop_like_single_steps() {
+    // DECFSZ f,F / GOTO and INCFSZ f,F / GOTO run as one op in the fast
+    // path (`ops::fuse`). Stopped at every cycle, with the TMR0 interrupt
+    // falling between the two instructions of a pair on some turns, the
+    // chip must be where single steps take it.
+    let top = BODY + 6;
+    let body = [
+        Movlw { k: 7 },
+        Movwf { f: 0x21 },
+        Decfsz { f: 0x21, d: F },
+        Goto { k: top + 2 },
+        Movlw { k: 0xFA },
+        Movwf { f: 0x22 },
+        Incfsz { f: 0x22, d: F },
+        Goto { k: top + 6 },
+    ];
+    let (mut fast, mut observed) = chips(&body);
+    let mut seen = Count::default();
+    for limit in 1..1500 {
+        fast.run_until(limit);
+        observed.run_until_with(limit, &mut seen);
+        assert_eq!(state(&fast), state(&observed), "at limit {limit}");
+    }
+    assert!(seen.irqs >= 4, "the interrupt must land inside the loops");
+    // A breakpoint on the GOTO of a pair stops before it.
+    let (mut m, _) = chips(&body);
+    m.set_breakpoint(Some(top + 3));
+    m.run_until(1000);
+    assert_eq!((m.pc(), m.peek(0x21)), (top + 3, 6));
 }
 
 /// Run `insns` (then a tight loop) in the fast path, without an observer.

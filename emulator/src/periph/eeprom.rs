@@ -161,17 +161,13 @@ impl Mcu {
         self.cycle += cycles;
         let end = self.cycle;
         if let Some((b, w)) = block {
-            for (i, &x) in w.iter().enumerate() {
-                let a = b as usize + i;
-                self.words[a] = x;
-                let maps = crate::ops::Maps {
-                    read: &self.rmap,
-                    write: &self.wmap,
-                };
-                for bank in 0..4u16 {
-                    self.ops[crate::ops::index(bank, a)] = crate::ops::predecode(x, bank, &maps);
-                }
-            }
+            let base = b as usize;
+            self.words[base..base + w.len()].copy_from_slice(&w);
+            let maps = crate::ops::Maps {
+                read: &self.rmap,
+                write: &self.wmap,
+            };
+            crate::ops::rewrite(&mut self.ops, base, &w, &maps);
             self.regs[addr::EECON1 as usize] &= !WR;
             self.raise_flag(addr::PIR2, 0x10, end);
         } else {
