@@ -22,6 +22,13 @@
 //!   read/write slot maps of [`crate::mcu::Mcu`] (INDF, SFRs with side
 //!   effects, unimplemented addresses).
 //!
+//! # Counted loops
+//! A DECFSZ/INCFSZ f,F on plain storage whose next word is a GOTO (the
+//! loop of nearly every delay and counter) becomes one op, so the loop takes
+//! one dispatch per turn; the GOTO keeps its own op for jumps to it, and the
+//! hot loop runs the pair singly whenever single steps are observed or the
+//! window ends between them.
+//!
 //! STATUS bit operations on C, Z and RP1:RP0:IRP have kinds of their own,
 //! because the hot loop keeps C, DC and Z outside the STATUS register (see
 //! `exec.rs`) and compares test them on nearly every branch.
