@@ -73,17 +73,13 @@ fn status_out(stored: u8, z: u8, fx: u32) -> u8 {
     (stored & 0xF8) | zf | ((fx >> 3) & 2) as u8 | ((fx >> 8) & 1) as u8
 }
 
-/// Where the predecoded program's copy for the RP1:RP0 of a STATUS value
-/// starts (`ops.rs`).
-#[inline(always)]
-fn bank_of(st: u8) -> usize {
-    ops::index(u16::from(st & 0x60) >> 5, 0)
-}
-
-/// The predecoded program's copy for the RP1:RP0 of a STATUS value.
+/// The predecoded program's copy for the RP1:RP0 of a STATUS value
+/// (`ops.rs`).
 #[inline(always)]
 fn copy_of(ops: &[Op], st: u8) -> &[Op; ops::BANK_STRIDE] {
-    ops[bank_of(st)..].first_chunk().expect("four bank copies")
+    ops[ops::index(u16::from(st & 0x60) >> 5, 0)..]
+        .first_chunk()
+        .expect("four bank copies")
 }
 
 /// The count-down window from `cycle` to `next`: `(end, left)`.
@@ -208,45 +204,43 @@ impl Mcu {
                 }
             }};
         }
-        // Write a class S operand (an instruction that sets no flags).
-        macro_rules! wr {
-            ($f:expr, $v:expr) => {{
-                let v = $v;
+        // Write `$v` to a class S operand; a write to STATUS stores
+        // `$status` (computed from the value `$x`).
+        macro_rules! store {
+            ($f:expr, $v:expr, |$x:ident| $status:expr) => {{
+                let $x = $v;
                 let s = slot!(wmap, $f);
                 if s & SPECIAL == 0 {
-                    self.regs[(s & 0x1FF) as usize] = v;
+                    self.regs[(s & 0x1FF) as usize] = $x;
                 } else if s == SPECIAL | addr::STATUS {
-                    // TO and PD are read-only (DS39582 §2.2.2.1).
-                    let st = (self.regs[ST] & 0x18) | (v & 0xE7);
+                    let st = $status;
                     self.regs[ST] = st;
-                    (z, fx) = flags_in(st);
                     code = copy_of(&ops, st);
                 } else {
                     sync!();
-                    self.write_special(special!($f, s), v);
+                    self.write_special(special!($f, s), $x);
                     resync!();
                 }
             }};
+        }
+        // Write a class S operand (an instruction that sets no flags): TO
+        // and PD are read-only (DS39582 §2.2.2.1), the flags take the value.
+        macro_rules! wr {
+            ($f:expr, $v:expr) => {
+                store!($f, $v, |v| {
+                    let st = (self.regs[ST] & 0x18) | (v & 0xE7);
+                    (z, fx) = flags_in(st);
+                    st
+                })
+            };
         }
         // Write a flag-setting result to a class S operand: with STATUS as
         // destination only IRP:RP1:RP0 take the value (DS39582 §2.2.2.1);
         // the caller then sets the flags.
         macro_rules! wr_flagged {
-            ($f:expr, $v:expr) => {{
-                let v = $v;
-                let s = slot!(wmap, $f);
-                if s & SPECIAL == 0 {
-                    self.regs[(s & 0x1FF) as usize] = v;
-                } else if s == SPECIAL | addr::STATUS {
-                    let st = (self.regs[ST] & 0x1F) | (v & 0xE0);
-                    self.regs[ST] = st;
-                    code = copy_of(&ops, st);
-                } else {
-                    sync!();
-                    self.write_special(special!($f, s), v);
-                    resync!();
-                }
-            }};
+            ($f:expr, $v:expr) => {
+                store!($f, $v, |v| (self.regs[ST] & 0x1F) | (v & 0xE0))
+            };
         }
         // A skip on a counter or a file bit is a real branch: with a
         // conditional move the next fetch would wait for the tested value (a
@@ -343,6 +337,21 @@ impl Mcu {
                 }
             }};
         }
+        // The op at `$pc` in the current bank's copy.
+        macro_rules! fetch {
+            ($pc:expr) => {{
+                let i: usize = $pc;
+                // SAFETY: `code` holds BANK_STRIDE (0x4000) ops and `pc` is
+                // at most 0x2001 (see the loop). (The bounds check this
+                // skips costs 2 of the ~16 host instructions per emulated
+                // instruction; benches/README.md.)
+                debug_assert!(i < code.len());
+                #[allow(unsafe_code)]
+                unsafe {
+                    *code.get_unchecked(i)
+                }
+            }};
+        }
         // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
         // step when it starts inside the window and nothing watches single
         // instructions (an observer, a breakpoint on the GOTO); else the
@@ -358,10 +367,7 @@ impl Mcu {
                 } else if O::ACTIVE || BRK || left < 2 {
                     1
                 } else {
-                    // SAFETY as for the fetch: `pc` is at most 0x2000 here.
-                    #[allow(unsafe_code)]
-                    let goto = unsafe { code.get_unchecked(pc) };
-                    pc = page!(goto.k);
+                    pc = page!(fetch!(pc).k);
                     3
                 }
             }};
@@ -398,14 +404,7 @@ impl Mcu {
                 }
                 let at = pc as u16;
                 let start = now!();
-                debug_assert!(pc < code.len());
-                // SAFETY: `ops.len()` is 4 * BANK_STRIDE (checked on entry),
-                // `code` starts at a multiple of BANK_STRIDE below that, so it
-                // holds at least BANK_STRIDE ops, and `pc` is at most 0x2001
-                // (see above). (The bounds check this skips costs 2 of the ~17
-                // host instructions per emulated instruction; benches/README.md.)
-                #[allow(unsafe_code)]
-                let op = unsafe { *code.get_unchecked(pc) };
+                let op = fetch!(pc);
                 let (f, k) = (op.f, op.k);
                 pc += 1;
                 match op.kind {

@@ -176,21 +176,16 @@ pub(crate) fn index(bank: u16, pc: usize) -> usize {
 pub(crate) fn predecode_all(words: &[u16], maps: &Maps) -> Box<[Op]> {
     let mut ops = vec![Op::new(Kind::Nop, 0, 0); 4 * BANK_STRIDE].into_boxed_slice();
     for bank in 0..4u16 {
-        for (pc, &w) in words.iter().enumerate() {
-            ops[index(bank, pc)] = predecode(w, bank, maps);
-        }
         let end = index(bank, words.len());
         ops[end] = Op::new(Kind::Wrap, 0, 0);
         ops[end + 1] = Op::new(Kind::Wrap, 0, 1);
-        for pc in 0..words.len() {
-            fuse(&mut ops[index(bank, pc)..]);
-        }
     }
+    rewrite(&mut ops, 0, words, maps);
     ops
 }
 
-/// Firmware wrote program memory: predecode `words` at `base` again in
-/// every bank copy, and the fused pairs around them.
+/// Predecode `words` at `base` (again, when firmware writes program memory)
+/// in every bank copy, and the fused pairs around them.
 pub(crate) fn rewrite(ops: &mut [Op], base: usize, words: &[u16], maps: &Maps) {
     for bank in 0..4u16 {
         for (i, &w) in words.iter().enumerate() {
