@@ -48,4 +48,12 @@ impl Chip for McuChip {
     fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
         self.0.set_pin_voltage(pin, volts);
     }
+
+    fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        self.0.schedule_pin_level(pin, level, at);
+    }
+
+    fn pin_level(&self, pin: Pin) -> bool {
+        self.0.pin_level(pin)
+    }
 }

@@ -57,6 +57,12 @@ impl Pin {
         self.port as usize * 8 + self.bit as usize
     }
 
+    /// The pin with [`Pin::index`] `i`, if it exists.
+    pub fn from_index(i: usize) -> Option<Pin> {
+        let port = *Port::ALL.get(i / 8)?;
+        Pin::new(port, (i % 8) as u8)
+    }
+
     /// Parse `RA0`, `rc2`, `RE1` (the datasheet's pin names).
     pub fn parse(name: &str) -> Option<Pin> {
         let n = name.trim().to_ascii_uppercase();

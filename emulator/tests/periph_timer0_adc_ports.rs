@@ -234,3 +234,41 @@ fn sleep_aborts_a_tosc_conversion_but_not_an_rc_one() {
         }
     }
 }
+
+#[test]
+fn a_scheduled_board_drive_lands_at_its_cycle_without_stopping_the_chip() {
+    // RB0/INT falling edge queued for cycle 1001 while the chip runs on:
+    // INTF is clear at 1000 and set at 1001 (a board edge is seen at its
+    // cycle), in one run_until call.
+    let mut m = idle_chip();
+    let rb0 = Pin::new(Port::B, 0).unwrap();
+    m.write(addr::OPTION_REG, 0xBF); // INTEDG = 0: falling edge
+    m.set_pin_level(rb0, Some(true));
+    m.schedule_pin_level(rb0, Some(false), 1001);
+    m.schedule_pin_level(rb0, Some(true), 2000);
+    assert_eq!(m.pin_drives_pending(), 2);
+    run_to(&mut m, 1000);
+    assert_eq!(m.peek(addr::INTCON) & 0x02, 0);
+    assert!(m.pin_level(rb0));
+    run_to(&mut m, 1001);
+    assert_eq!(m.peek(addr::INTCON) & 0x02, 0x02);
+    assert!(!m.pin_level(rb0));
+    assert_eq!(m.pin_drives_pending(), 1);
+    run_to(&mut m, 3000);
+    assert!(m.pin_level(rb0));
+    assert_eq!(m.pin_drives_pending(), 0);
+}
+
+#[test]
+fn scheduled_drives_of_one_cycle_apply_in_call_order_and_past_ones_at_once() {
+    let mut m = idle_chip();
+    let ra4 = Pin::new(Port::A, 4).unwrap();
+    run_to(&mut m, 50);
+    // A drive for a cycle already past applies now.
+    m.schedule_pin_level(ra4, Some(true), 49);
+    assert!(m.pin_level(ra4));
+    m.schedule_pin_level(ra4, Some(false), 60);
+    m.schedule_pin_level(ra4, Some(true), 60);
+    run_to(&mut m, 61);
+    assert!(m.pin_level(ra4), "the later call wins");
+}

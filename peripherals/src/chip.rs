@@ -59,6 +59,21 @@ pub trait Chip {
     fn set_pin_level(&mut self, pin: Pin, level: Option<bool>);
     /// Analog voltage applied to `pin` (seen by the ADC).
     fn set_pin_voltage(&mut self, pin: Pin, volts: f64);
+    /// External level applied to `pin` from cycle `at` exactly: `at` may
+    /// lie in the future (the chip applies it when it gets there, without
+    /// stopping) or up to one instruction in the past (a device that ran
+    /// the chip to its deadline). Drives for one cycle apply in call order.
+    /// The default applies it now, for chips without a drive queue.
+    fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        let _ = at;
+        self.set_pin_level(pin, level);
+    }
+    /// The logic level on `pin` as the chip's input buffer sees it: the
+    /// chip's own drive, else the board's level or a pull-up. The default
+    /// knows only the chip's drive.
+    fn pin_level(&self, pin: Pin) -> bool {
+        self.pin_driven(pin).unwrap_or(false)
+    }
 }
 
 /// A boxed chip (e.g. `Box<dyn Chip>` chosen at run time) is a chip.
@@ -83,5 +98,11 @@ impl<T: Chip + ?Sized> Chip for Box<T> {
     }
     fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
         (**self).set_pin_voltage(pin, volts)
+    }
+    fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        (**self).schedule_pin_level(pin, level, at)
+    }
+    fn pin_level(&self, pin: Pin) -> bool {
+        (**self).pin_level(pin)
     }
 }

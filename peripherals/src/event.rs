@@ -103,6 +103,13 @@ pub enum EventKind {
         /// The pose.
         pose: Pose,
     },
+    /// A board device's note (LED on/off, a terminal line, ...).
+    Device {
+        /// The device's name.
+        device: String,
+        /// What happened.
+        text: String,
+    },
     /// The run ended.
     Outcome {
         /// How.
@@ -145,6 +152,7 @@ impl fmt::Display for Event {
             EventKind::UartLine { text } => write!(f, "uart {text:?}"),
             EventKind::UartFramingError => write!(f, "uart-framing-error"),
             EventKind::Pose { pose } => write!(f, "pose {pose}"),
+            EventKind::Device { device, text } => write!(f, "dev {device} {text}"),
             EventKind::Outcome { outcome } => write!(f, "outcome {outcome}"),
         }
     }

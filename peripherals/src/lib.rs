@@ -26,8 +26,13 @@
 //! assert!(trace.last().unwrap().ends_with("outcome goal-reached"));
 //! ```
 
+pub mod bench;
 pub mod board;
+pub mod board_file;
 pub mod chip;
+pub mod device;
+pub mod devices;
+pub mod duration;
 pub mod event;
 pub mod hd44780;
 pub mod maze;
@@ -37,11 +42,15 @@ pub mod sharp;
 pub mod sim;
 pub mod stepper;
 pub mod testing;
+pub mod toml_file;
 pub mod uart;
 pub mod world;
 
+pub use bench::Bench;
 pub use board::{Board, BoardError};
+pub use board_file::BoardSpec;
 pub use chip::{Chip, ChipStop};
+pub use device::{Ctx, Device, DevicePin, PinUse, SetValue};
 pub use event::{Event, EventKind, Motor};
 pub use maze::{builtin_maze, builtin_mazes, Maze, MazeError};
 pub use sim::{Outcome, Simulation, Summary};

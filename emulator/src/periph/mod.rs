@@ -76,6 +76,8 @@ pub(crate) enum Event {
     UsartRx,
     /// The line driver of `Mcu::usart_inject` changes RC7 (a bit boundary).
     UsartLine,
+    /// A board drive queued by `Mcu::schedule_pin_level` is due.
+    PinDrive,
     /// The watchdog times out.
     Watchdog,
     /// The oscillator start-up timer ends after a wake-up.
@@ -97,13 +99,14 @@ impl Event {
         Event::UsartTx,
         Event::UsartRx,
         Event::UsartLine,
+        Event::PinDrive,
         Event::Watchdog,
         Event::OscStartup,
     ];
 }
 
 /// Number of [`Event`] kinds.
-pub(crate) const EVENT_COUNT: usize = 15;
+pub(crate) const EVENT_COUNT: usize = 16;
 
 /// The state of all on-chip peripherals.
 #[derive(Clone, Debug, Default)]
@@ -381,6 +384,10 @@ impl Mcu {
         self.ee_reset();
         self.wdt_reset();
         self.port_config_changed();
+        // The board's queued drives are outside the chip: they survive.
+        if let Some(&(at, _)) = self.p.ports.queue.keys().next() {
+            self.schedule(Event::PinDrive, at);
+        }
     }
 
     /// Pull MCLR low and release it: an MCLR reset (DS39582 §14.3); while
@@ -436,6 +443,7 @@ impl Mcu {
             Event::UsartTx => self.usart_tx_event(at),
             Event::UsartRx => self.usart_rx_event(at),
             Event::UsartLine => self.usart_line_event(at),
+            Event::PinDrive => self.pin_drive_event(),
             Event::Watchdog => self.wdt_timeout(at),
             Event::OscStartup => self.ost_end(),
         }

@@ -18,6 +18,7 @@
 //! | drive strength, contention, Schmitt-trigger thresholds, analog levels of outputs | not modelled (outputs are 0 V or VDD) |
 
 use crate::mcu::{intcon, Mcu, Warning};
+use crate::periph::Event;
 use crate::pins::{Pin, PinEdge, Port};
 use crate::sfr::addr;
 
@@ -60,6 +61,11 @@ pub(crate) struct Ports {
     /// The last instruction read of a port: (cycle, port, value), to
     /// recognise the write of a read-modify-write instruction.
     last_read: Option<(u64, usize, u8)>,
+    /// Board drives scheduled for later cycles ([`Mcu::schedule_pin_level`]),
+    /// keyed by (cycle, order of scheduling).
+    pub(crate) queue: std::collections::BTreeMap<(u64, u64), (Pin, Option<bool>)>,
+    /// Scheduling counter: same-cycle drives apply in call order.
+    queue_seq: u64,
 }
 
 fn width_mask(port: usize) -> u8 {
@@ -338,6 +344,38 @@ impl Mcu {
         self.p.ports.stamp = Some(at);
         self.set_pin_level(pin, level);
         self.p.ports.stamp = None;
+    }
+
+    /// The board drives `pin` to `level` at cycle `at`, exactly: the change
+    /// is queued and applied when the chip reaches `at` (as an event, so the
+    /// chip need not stop there), with its edges and the flags they raise
+    /// stamped `at`. An `at` already past (at most the rest of one
+    /// instruction, for a board that ran the chip to `at`) applies at once,
+    /// stamped `at`. Drives for the same cycle apply in call order.
+    pub fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        let seq = self.p.ports.queue_seq;
+        self.p.ports.queue_seq += 1;
+        self.p.ports.queue.insert((at, seq), (pin, level));
+        self.pin_drive_event();
+    }
+
+    /// Board drives queued by [`Mcu::schedule_pin_level`] that have not
+    /// been applied yet.
+    pub fn pin_drives_pending(&self) -> usize {
+        self.p.ports.queue.len()
+    }
+
+    /// The `Event::PinDrive` handler: apply every queued drive due by now
+    /// and schedule the next.
+    pub(crate) fn pin_drive_event(&mut self) {
+        while let Some((&(at, seq), &(pin, level))) = self.p.ports.queue.iter().next() {
+            if at > self.cycle {
+                self.schedule(Event::PinDrive, at);
+                return;
+            }
+            self.p.ports.queue.remove(&(at, seq));
+            self.set_pin_level_at(pin, level, at);
+        }
     }
 
     /// The board applies `volts` to `pin` (an analog input for the ADC).

@@ -163,6 +163,7 @@ impl Mcu {
             || (pending(Event::UsartTx) && en1(0x10))
             || (pending(Event::UsartRx) && en1(0x20))
             || pending(Event::UsartLine)
+            || pending(Event::PinDrive)
             || pending(Event::CoreStall)
             || pending(Event::OscStartup)
     }

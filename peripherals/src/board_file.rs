@@ -1,0 +1,263 @@
+//! Board files in TOML: the clock, the supply and a list of devices.
+//!
+//! ```toml
+//! clock_hz = 4000000            # optional; default 20 MHz
+//! supply_v = 5.0                # optional; default 5 V
+//! [[device]]
+//! type = "led"                  # a type of devices::REGISTRY
+//! name = "led1"                 # unique; default TYPE + index
+//! pin = "RB0"
+//! ```
+//!
+//! Every key of every device is checked: an unknown type or key, a bad
+//! value, a pin driven by two devices, two pulls on one pin or two devices
+//! with one name is a [`BoardError`] naming the file, the line and the
+//! key. Devices keep file order, which is the simulation's tie-break
+//! order. The format is documented in `docs/boards.md`.
+
+use crate::board::BoardError;
+use crate::device::{Device, PinUse};
+use crate::devices::{self, Env};
+use crate::toml_file::{self, Table};
+use std::path::Path;
+
+/// A parsed board file.
+#[derive(Debug)]
+pub struct BoardSpec {
+    /// Oscillator frequency (Hz).
+    pub clock_hz: f64,
+    /// Supply voltage (V).
+    pub supply_v: f64,
+    /// The devices in file order.
+    pub devices: Vec<Box<dyn Device>>,
+}
+
+/// Largest board file read (bytes).
+pub const MAX_BOARD_BYTES: u64 = 1 << 20;
+
+impl BoardSpec {
+    /// A board with no devices (the bare chip) at `clock_hz`.
+    pub fn bare(clock_hz: f64) -> BoardSpec {
+        BoardSpec {
+            clock_hz,
+            supply_v: 5.0,
+            devices: Vec::new(),
+        }
+    }
+
+    /// Instruction cycles per second.
+    pub fn cycles_per_second(&self) -> f64 {
+        self.clock_hz / 4.0
+    }
+
+    /// Read and parse a board file.
+    pub fn load(path: &Path) -> Result<BoardSpec, BoardError> {
+        let file = path.display().to_string();
+        let io = |m: String| BoardError::Io {
+            file: file.clone(),
+            message: m,
+        };
+        let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+        if meta.len() > MAX_BOARD_BYTES {
+            return Err(io(format!("larger than {MAX_BOARD_BYTES} bytes")));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+        BoardSpec::parse(&file, &text)
+    }
+
+    /// Parse board text; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<BoardSpec, BoardError> {
+        let top = toml_file::parse(file, text)?;
+        BoardSpec::from_table(&top)
+    }
+
+    /// Build from a parsed document (also used for a board table inside
+    /// another file).
+    pub fn from_table(top: &Table) -> Result<BoardSpec, BoardError> {
+        let clock_hz = top.num("clock_hz", 20e6, 32_768.0, 20e6)?;
+        let supply_v = top.num("supply_v", 5.0, 2.0, 5.5)?;
+        let env = Env {
+            cycles_per_second: clock_hz / 4.0,
+            supply_v,
+        };
+        let mut devices: Vec<Box<dyn Device>> = Vec::new();
+        // (pin index) → (device index, role) of its driver / pull
+        let mut driver: [Option<(usize, &'static str)>; 40] = [None; 40];
+        let mut pull: [Option<usize>; 40] = [None; 40];
+        for (k, t) in top.tables("device")?.into_iter().enumerate() {
+            let kind = t.str("type")?;
+            let build = devices::lookup(kind).ok_or_else(|| {
+                t.error(
+                    "type",
+                    format!("unknown device type `{kind}` (known: {})", devices::kinds()),
+                )
+            })?;
+            let name = match t.str_opt("name")? {
+                Some("") => return Err(t.error("name", "must not be empty")),
+                Some(n) => n.to_string(),
+                None => format!("{kind}{}", k + 1),
+            };
+            if let Some(other) = devices.iter().find(|d| d.name() == name) {
+                return Err(t.error(
+                    "name",
+                    format!("`{name}` is already the name of a {}", other.kind()),
+                ));
+            }
+            let dev = build(&name, t, &env)?;
+            t.finish(&format!("a {kind} takes the keys in docs/boards.md"))?;
+            for p in dev.pins() {
+                let i = p.pin.index();
+                let clash = match p.usage {
+                    PinUse::Listen => None,
+                    PinUse::Drive => driver[i].replace((k, p.role)).map(|(o, _)| o),
+                    PinUse::Pull(_) => pull[i].replace(k),
+                };
+                if let Some(o) = clash {
+                    let what = if matches!(p.usage, PinUse::Drive) {
+                        "driven"
+                    } else {
+                        "pulled"
+                    };
+                    return Err(t.error(
+                        p.role,
+                        format!(
+                            "{} is already {what} by `{}` ({})",
+                            p.pin,
+                            devices[o].name(),
+                            devices[o].kind()
+                        ),
+                    ));
+                }
+            }
+            devices.push(dev);
+        }
+        top.finish("a board file takes clock_hz, supply_v and [[device]] tables")?;
+        Ok(BoardSpec {
+            clock_hz,
+            supply_v,
+            devices,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ISSUE_EXAMPLE: &str = r#"
+clock_hz = 4000000            # optional; default 20 MHz
+[[device]]
+type = "led"
+name = "led1"
+pin = "RB0"
+[[device]]
+type = "button"
+name = "btn"
+pin = "RA4"
+pressed = "low"
+[[device]]
+type = "analog"
+name = "pot"
+pin = "RA0"
+volts = 2.5
+[[device]]
+type = "uart"
+name = "term"
+rx = "RC6"
+tx = "RC7"
+baud = 9600
+[[device]]
+type = "lcd_hd44780"
+name = "lcd"
+rs = "RE0"
+e = "RE1"
+d4 = "RD4"
+d5 = "RD5"
+d6 = "RD6"
+d7 = "RD7"
+[[device]]
+type = "clock"
+name = "ck"
+pin = "RC0"
+hz = 1000
+[[device]]
+type = "pull"
+pin = "RA4"
+[[device]]
+type = "probe"
+pin = "RB0"
+"#;
+
+    #[test]
+    fn the_documented_example_parses() {
+        let b = BoardSpec::parse("b.toml", ISSUE_EXAMPLE).unwrap();
+        assert_eq!(b.clock_hz, 4e6);
+        let names: Vec<&str> = b.devices.iter().map(|d| d.name()).collect();
+        assert_eq!(
+            names,
+            ["led1", "btn", "pot", "term", "lcd", "ck", "pull7", "probe8"]
+        );
+        let kinds: Vec<&str> = b.devices.iter().map(|d| d.kind()).collect();
+        assert_eq!(
+            kinds,
+            [
+                "led",
+                "button",
+                "analog",
+                "uart",
+                "lcd_hd44780",
+                "clock",
+                "pull",
+                "probe"
+            ]
+        );
+    }
+
+    fn err(text: &str) -> String {
+        BoardSpec::parse("x.toml", text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_boards_name_file_line_and_key() {
+        assert_eq!(
+            err("[[device]]\ntype = \"lamp\"\npin = \"RB0\"\n"),
+            "x.toml:2: device[0].type: unknown device type `lamp` (known: led, button, analog, clock, uart, lcd_hd44780, pull, probe)"
+        );
+        assert_eq!(
+            err("[[device]]\ntype = \"led\"\npin = \"RB0\"\ncolour = \"red\"\n"),
+            "x.toml:4: device[0].colour: unknown key (a led takes the keys in docs/boards.md)"
+        );
+        assert_eq!(
+            err("[[device]]\ntype = \"led\"\npin = \"RB9\"\n"),
+            "x.toml:3: device[0].pin: `RB9` is not a pin (RA0..RA5, RB0..RB7, RC0..RC7, RD0..RD7, RE0..RE2)"
+        );
+        assert_eq!(
+            err("[[device]]\ntype = \"button\"\nname = \"a\"\npin = \"RB0\"\n[[device]]\ntype = \"clock\"\nname = \"b\"\npin = \"RB0\"\nhz = 10\n"),
+            "x.toml:8: device[1].pin: RB0 is already driven by `a` (button)"
+        );
+        assert_eq!(
+            err("[[device]]\ntype = \"button\"\npin = \"RB0\"\nbounce = \"2 min\"\n"),
+            "x.toml:4: device[0].bounce: `min` is not a time unit (cy, us, ms, s)"
+        );
+        assert_eq!(
+            err("clock = 4\n"),
+            "x.toml:1: clock: unknown key (a board file takes clock_hz, supply_v and [[device]] tables)"
+        );
+        assert_eq!(
+            err("[[device]]\ntype = \"led\"\nname = \"x\"\npin = \"RB0\"\n[[device]]\ntype = \"led\"\nname = \"x\"\npin = \"RB1\"\n"),
+            "x.toml:7: device[1].name: `x` is already the name of a led"
+        );
+        assert!(err("[[device]]\ntype = \"led\"\n").contains("x.toml:1: device[0].pin: missing"));
+    }
+
+    #[test]
+    fn a_led_and_a_probe_may_share_a_pin_but_not_two_pulls() {
+        let ok = "[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"probe\"\npin = \"RB0\"\n";
+        assert_eq!(BoardSpec::parse("x", ok).unwrap().devices.len(), 2);
+        let e = err("[[device]]\ntype = \"pull\"\npin = \"RC3\"\n[[device]]\ntype = \"pull\"\npin = \"RC3\"\nto = \"down\"\n");
+        assert_eq!(
+            e,
+            "x.toml:6: device[1].pin: RC3 is already pulled by `pull1` (pull)"
+        );
+    }
+}

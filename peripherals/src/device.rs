@@ -1,0 +1,196 @@
+//! The plug-in interface every board part implements.
+//!
+//! A [`Device`] names the MCU pins it connects ([`Device::pins`]), is told
+//! of the chip's level changes on the pins it listens to
+//! ([`Device::edges`]), drives levels and voltages back through a [`Ctx`],
+//! and asks for a callback at its own next deadline
+//! ([`Device::deadline`] → [`Device::fire`]). The simulation loop
+//! ([`crate::bench::Bench`]) holds the devices in a list; list order is the
+//! tie-break whenever two devices act in the same cycle, so runs are
+//! deterministic.
+//!
+//! Adding a device is one new file in `devices/` (the model, its fidelity
+//! table, and a constructor from its board-file keys) plus one line in
+//! [`crate::devices::REGISTRY`].
+
+use crate::chip::Chip;
+use crate::event::{Event, EventKind};
+use picsim_emulator::pins::{Pin, PinEdge};
+use std::any::Any;
+use std::fmt;
+
+/// How a device connects to one MCU pin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PinUse {
+    /// It only listens (LED, probe, a UART's receive line).
+    Listen,
+    /// It drives the pin (button, clock, a UART's transmit line, analog
+    /// source). At most one driver per pin.
+    Drive,
+    /// A resistor to a rail (`true` = up): the level whenever nothing
+    /// else drives the pin. At most one per pin.
+    Pull(bool),
+}
+
+/// One pin of a device: the MCU pin, the device's own name for it, and how
+/// it connects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DevicePin {
+    /// The MCU pin.
+    pub pin: Pin,
+    /// The device's name for the pin (`"rx"`, `"d4"`, `"pin"`).
+    pub role: &'static str,
+    /// Listen, drive or pull.
+    pub usage: PinUse,
+}
+
+/// What a device can do while the loop calls it: read the time and the
+/// levels the chip drives, drive pins and voltages, record events.
+pub struct Ctx<'a> {
+    pub(crate) now: u64,
+    pub(crate) cps: f64,
+    pub(crate) chip: &'a mut dyn Chip,
+    pub(crate) levels: &'a [Option<bool>; 40],
+    pub(crate) pulls: &'a [Option<bool>; 40],
+    pub(crate) events: &'a mut Vec<Event>,
+    pub(crate) record: bool,
+    pub(crate) device: &'a str,
+}
+
+impl fmt::Debug for Ctx<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Ctx")
+            .field("now", &self.now)
+            .field("device", &self.device)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Ctx<'_> {
+    /// The cycle this callback belongs to: the edges' cycle, or the
+    /// deadline being fired (the chip may be up to one instruction past it).
+    pub fn now(&self) -> u64 {
+        self.now
+    }
+
+    /// Instruction cycles per second (Fosc / 4).
+    pub fn cycles_per_second(&self) -> f64 {
+        self.cps
+    }
+
+    /// Seconds → instruction cycles, rounded to the nearest.
+    pub fn cycles(&self, seconds: f64) -> u64 {
+        (seconds * self.cps).round().max(0.0) as u64
+    }
+
+    /// The level the chip drives on a listened pin (`None`: input or
+    /// released), as of the last edge the loop delivered.
+    pub fn driven(&self, pin: Pin) -> Option<bool> {
+        self.levels[pin.index()]
+    }
+
+    /// The logic level on `pin` as the chip's input buffer sees it now.
+    pub fn pin_level(&self, pin: Pin) -> bool {
+        self.chip.pin_level(pin)
+    }
+
+    /// Drive `pin` to `level` from cycle `at` (≥ `now()`, or `now()` itself
+    /// for "at once"); `None` releases it to the board's pull, if any.
+    pub fn drive_at(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        let level = level.or(self.pulls[pin.index()]);
+        self.chip.schedule_pin_level(pin, level, at);
+    }
+
+    /// [`Ctx::drive_at`] at `now()`.
+    pub fn drive(&mut self, pin: Pin, level: Option<bool>) {
+        self.drive_at(pin, level, self.now);
+    }
+
+    /// Apply `volts` to `pin` (what the ADC converts), from now on.
+    pub fn set_voltage(&mut self, pin: Pin, volts: f64) {
+        self.chip.set_pin_voltage(pin, volts);
+    }
+
+    /// Record an event of this device at `now()`.
+    pub fn note(&mut self, text: String) {
+        if self.record {
+            self.events.push(Event {
+                cycle: self.now,
+                kind: EventKind::Device {
+                    device: self.device.to_string(),
+                    text,
+                },
+            });
+        }
+    }
+}
+
+/// A value given to a device by a scenario's `set` step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetValue {
+    /// `true` / `false`.
+    Bool(bool),
+    /// A number.
+    Number(f64),
+    /// Text.
+    Text(String),
+}
+
+impl fmt::Display for SetValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetValue::Bool(b) => write!(f, "{b}"),
+            SetValue::Number(n) => write!(f, "{n}"),
+            SetValue::Text(t) => write!(f, "{t:?}"),
+        }
+    }
+}
+
+/// A board part. See the module doc for how the loop drives it.
+///
+/// Contract:
+/// * `pins` is fixed for the device's life;
+/// * `deadline` is `None` or a cycle ≥ the cycle of the last callback;
+///   the loop calls `fire` once the chip reaches it (with every edge up to
+///   and including that cycle already delivered) and asks again;
+/// * `edges` gets every edge of one cycle at once (a port write changing
+///   four pins is one call), only when at least one is on a pin the device
+///   listens to; edges on other pins are in the slice too and are ignored.
+pub trait Device: fmt::Debug + Send {
+    /// The instance name from the board file (`name = "led1"`).
+    fn name(&self) -> &str;
+    /// The board-file `type` (`"led"`).
+    fn kind(&self) -> &'static str;
+    /// The pins it connects, in a fixed order.
+    fn pins(&self) -> Vec<DevicePin>;
+    /// Called once before the first instruction: initial drives.
+    fn start(&mut self, ctx: &mut Ctx<'_>) {
+        let _ = ctx;
+    }
+    /// The chip changed the levels of some pins in cycle `ctx.now()`.
+    fn edges(&mut self, ctx: &mut Ctx<'_>, edges: &[PinEdge]) {
+        let _ = (ctx, edges);
+    }
+    /// The next cycle at which it wants [`Device::fire`].
+    fn deadline(&self) -> Option<u64> {
+        None
+    }
+    /// Its deadline `ctx.now()` is due.
+    fn fire(&mut self, ctx: &mut Ctx<'_>) {
+        let _ = ctx;
+    }
+    /// A scenario sets `key` to `value` at `ctx.now()` (`pressed = true`,
+    /// `volts = 1.25`). The error text lists what the device accepts.
+    fn set(&mut self, ctx: &mut Ctx<'_>, key: &str, value: &SetValue) -> Result<(), String> {
+        let _ = (ctx, value);
+        Err(format!("a {} has no settable key `{key}`", self.kind()))
+    }
+    /// End-of-run lines for the summary (without the name).
+    fn report(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// For scenario steps that need the concrete type (UART text, LCD).
+    fn as_any(&self) -> &dyn Any;
+    /// Mutable [`Device::as_any`].
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
