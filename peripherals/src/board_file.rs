@@ -32,6 +32,16 @@ pub struct BoardSpec {
     pub devices: Vec<Box<dyn Device>>,
 }
 
+/// The built-in boards: (name, description, TOML text). A scenario's or
+/// a run's `board` that is not a file names one of these.
+pub const BUILTIN: &[(&str, &str, &str)] = &[("bare", "the chip alone, no devices (20 MHz)", "")];
+
+/// The built-in board `name`, parsed.
+pub fn builtin(name: &str) -> Option<Result<BoardSpec, BoardError>> {
+    let (_, _, text) = BUILTIN.iter().find(|(n, _, _)| *n == name)?;
+    Some(BoardSpec::parse(&format!("<board {name}>"), text))
+}
+
 /// Largest board file read (bytes).
 pub const MAX_BOARD_BYTES: u64 = 1 << 20;
 
