@@ -210,7 +210,7 @@ msg:
     assert_eq!(t.framing_errors(), 0);
     let ev: Vec<String> = b.events().iter().map(|e| e.to_string()).collect();
     assert!(
-        ev.iter().any(|e| e.ends_with("dev term line \"READY\"")),
+        ev.iter().any(|e| e.ends_with("uart \"READY\"")),
         "{ev:?}"
     );
 }

@@ -10,13 +10,19 @@
 //!   edge with cycle ≤ `d` and fires before any edge with cycle > `d`;
 //! * the edges of one cycle are delivered together, to the devices that
 //!   listen to one of their pins, in list order;
-//! * deadlines due in the same cycle fire in list order;
+//! * deadlines due in the same cycle fire in list order, then the world's
+//!   (stall check, time limit) on a maze run;
 //! * a device's drives take effect at the cycle it names (the chip queues
-//!   future ones), so devices need not stop the chip to drive a pin.
+//!   future ones), so devices need not stop the chip to drive a pin;
+//! * once a device or the world ends the run ([`Ctx::finish`]), nothing
+//!   more is delivered.
 
 use crate::chip::{Chip, ChipStop};
 use crate::device::{Ctx, Device, PinUse, SetValue};
 use crate::event::Event;
+use crate::event_log::EventLog;
+use crate::robot::World;
+use crate::sim::Outcome;
 use picsim_emulator::pins::{Pin, PinEdge};
 
 /// A chip with its devices.
@@ -33,17 +39,25 @@ pub struct Bench<C: Chip> {
     /// Pins the caller watches (scenario waits): their edges are kept.
     watched: u64,
     watched_edges: Vec<PinEdge>,
-    events: Vec<Event>,
-    record: bool,
+    log: EventLog,
     edges: Vec<PinEdge>,
     halted: Option<String>,
+    world: Option<World>,
+    outcome: Option<Outcome>,
 }
 
-/// Index of the device with the earliest deadline (list order on a tie).
-fn earliest(devices: &[Box<dyn Device>]) -> Option<(u64, usize)> {
+/// The earliest deadline and whose it is: a device index, or
+/// `devices.len() + k` for the world's deadline `k` (list order, then the
+/// world's order, on a tie).
+fn earliest(devices: &[Box<dyn Device>], world: Option<&World>) -> Option<(u64, usize)> {
     let mut best: Option<(u64, usize)> = None;
-    for (k, d) in devices.iter().enumerate() {
-        if let Some(t) = d.deadline() {
+    let world_ds = world.map(World::deadlines);
+    let all = devices
+        .iter()
+        .map(|d| d.deadline())
+        .chain(world_ds.into_iter().flatten().map(Some));
+    for (k, t) in all.enumerate() {
+        if let Some(t) = t {
             if best.is_none_or(|(b, _)| t < b) {
                 best = Some((t, k));
             }
@@ -61,7 +75,18 @@ impl<C: Chip> Bench<C> {
     /// tie-break order. Watches every pin a device listens to, applies the
     /// pulls, starts the devices (initial drives) and delivers the chip's
     /// starting levels as edges.
-    pub fn new(mut chip: C, cycles_per_second: f64, devices: Vec<Box<dyn Device>>) -> Self {
+    pub fn new(chip: C, cycles_per_second: f64, devices: Vec<Box<dyn Device>>) -> Self {
+        Bench::with_world(chip, cycles_per_second, devices, None)
+    }
+
+    /// [`Bench::new`] with the robot's world: a maze run, which ends with
+    /// an [`Outcome`].
+    pub fn with_world(
+        mut chip: C,
+        cycles_per_second: f64,
+        devices: Vec<Box<dyn Device>>,
+        world: Option<World>,
+    ) -> Self {
         let mut pulls = [None; 40];
         let mut listens = Vec::with_capacity(devices.len());
         let mut all = Vec::new();
@@ -91,10 +116,11 @@ impl<C: Chip> Bench<C> {
             pulls,
             watched: 0,
             watched_edges: Vec::new(),
-            events: Vec::new(),
-            record: true,
+            log: EventLog::new(cycles_per_second),
             edges: Vec::new(),
             halted: None,
+            world,
+            outcome: None,
         };
         let now = bench.chip.cycle();
         for (i, l) in pulls.iter().enumerate() {
@@ -126,32 +152,71 @@ impl<C: Chip> Bench<C> {
         now: u64,
         f: impl FnOnce(&mut dyn Device, &mut Ctx<'_>) -> R,
     ) -> R {
+        let (before, rest) = self.devices.split_at_mut(k);
+        let (dev, after) = rest.split_first_mut().expect("device index in range");
         let mut ctx = Ctx {
             now,
             cps: self.cps,
             chip: &mut self.chip,
             levels: &self.levels,
             pulls: &self.pulls,
-            events: &mut self.events,
-            record: self.record,
+            log: &mut self.log,
             device: &self.names[k],
+            others: [before, after],
+            world: self.world.as_mut(),
+            outcome: &mut self.outcome,
         };
-        f(self.devices[k].as_mut(), &mut ctx)
+        f(dev.as_mut(), &mut ctx)
+    }
+
+    /// A context at `now` for the loop's own acts (the world's deadlines,
+    /// the end of the run), seeing every device.
+    fn with_ctx<R>(&mut self, now: u64, f: impl FnOnce(&mut Ctx<'_>) -> R) -> R {
+        let mut ctx = Ctx {
+            now,
+            cps: self.cps,
+            chip: &mut self.chip,
+            levels: &self.levels,
+            pulls: &self.pulls,
+            log: &mut self.log,
+            device: "world",
+            others: [&self.devices, &[]],
+            world: self.world.as_mut(),
+            outcome: &mut self.outcome,
+        };
+        f(&mut ctx)
     }
 
     /// Turn event recording on or off (on by default).
     pub fn set_recording(&mut self, on: bool) {
-        self.record = on;
+        self.log.set_recording(on);
     }
 
-    /// Events recorded so far, in cycle order.
+    /// Events recorded so far, in cycle order. On a maze run the events
+    /// since an open run of motor steps began are held back until the run
+    /// closes (direction change, a 100 ms pause, or the end).
     pub fn events(&self) -> &[Event] {
-        &self.events
+        self.log.events()
     }
 
     /// Move the recorded events out.
     pub fn take_events(&mut self) -> Vec<Event> {
-        std::mem::take(&mut self.events)
+        self.log.take()
+    }
+
+    /// The robot's world, on a maze run.
+    pub fn world(&self) -> Option<&World> {
+        self.world.as_ref()
+    }
+
+    /// The robot's world, mutably (limits set after construction).
+    pub fn world_mut(&mut self) -> Option<&mut World> {
+        self.world.as_mut()
+    }
+
+    /// How the run ended, once it has (a maze run's outcome).
+    pub fn outcome(&self) -> Option<&Outcome> {
+        self.outcome.as_ref()
     }
 
     /// The chip.
@@ -235,51 +300,76 @@ impl<C: Chip> Bench<C> {
         self.halted.as_deref()
     }
 
-    /// Run passes until the chip reaches `limit` or halts.
+    /// Whether the run is over: the chip halted, or the run has an outcome.
+    pub fn done(&self) -> bool {
+        self.halted.is_some() || self.outcome.is_some()
+    }
+
+    /// Run passes until the chip reaches `limit`, halts, or the run ends.
     pub fn run_until(&mut self, limit: u64) {
-        while self.halted.is_none() && self.chip.cycle() < limit {
+        while !self.done() && self.chip.cycle() < limit {
             self.step(limit);
         }
     }
 
     /// One scheduler pass, not beyond `limit`: returns after the chip
-    /// reached the earliest device deadline or `limit`, or after a pin
-    /// edge (the chip stops at every edge of a listened or watched pin).
+    /// reached the earliest deadline or `limit`, or after a pin edge (the
+    /// chip stops at every edge of a listened or watched pin).
     pub fn step(&mut self, limit: u64) {
-        if self.halted.is_some() {
+        if self.done() {
             return;
         }
-        let target = earliest(&self.devices).map_or(limit, |(d, _)| d.min(limit));
+        let target = earliest(&self.devices, self.world.as_ref()).map_or(limit, |(d, _)| d.min(limit));
         let stop = self.chip.run_until(target);
         let mut edges = std::mem::take(&mut self.edges);
         edges.clear();
         self.chip.take_edges(&mut edges);
         let mut i = 0;
-        while i < edges.len() {
+        while i < edges.len() && self.outcome.is_none() {
             let c = edges[i].cycle;
             let mut j = i;
             while j < edges.len() && edges[j].cycle == c {
                 j += 1;
             }
             self.fire_deadlines(c, false);
+            if self.outcome.is_some() {
+                break;
+            }
             self.apply_edges(&edges[i..j]);
             i = j;
         }
         self.edges = edges;
         let now = self.chip.cycle();
-        self.fire_deadlines(now, true);
+        if self.outcome.is_none() {
+            self.fire_deadlines(now, true);
+        }
         if let ChipStop::Halted(why) = stop {
+            if self.world.is_some() {
+                self.with_ctx(now, |ctx| ctx.finish(Outcome::ChipStopped(why.clone())));
+            }
             self.halted = Some(why);
         }
     }
 
     /// Fire every deadline before `limit` (or at it, when `inclusive`).
     fn fire_deadlines(&mut self, limit: u64, inclusive: bool) {
-        while let Some((d, k)) = earliest(&self.devices) {
+        while self.outcome.is_none() {
+            let Some((d, k)) = earliest(&self.devices, self.world.as_ref()) else {
+                return;
+            };
             if d > limit || (!inclusive && d == limit) {
                 return;
             }
-            self.with_device(k, d, |dev, ctx| dev.fire(ctx));
+            let n = self.devices.len();
+            if k < n {
+                self.with_device(k, d, |dev, ctx| dev.fire(ctx));
+            } else if k == n {
+                let last = self.world.as_ref().map_or(0, |w| w.last_move);
+                let seconds = (d - last) as f64 / self.cps;
+                self.with_ctx(d, |ctx| ctx.finish(Outcome::Stalled { seconds }));
+            } else {
+                self.with_ctx(d, |ctx| ctx.finish(Outcome::TimeLimit));
+            }
         }
     }
 
@@ -301,7 +391,7 @@ impl<C: Chip> Bench<C> {
             );
         }
         for k in 0..self.devices.len() {
-            if self.listens[k] & touched != 0 {
+            if self.listens[k] & touched != 0 && self.outcome.is_none() {
                 self.with_device(k, c, |d, ctx| d.edges(ctx, group));
             }
         }

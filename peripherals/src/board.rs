@@ -21,6 +21,13 @@
 //!
 //! Errors ([`BoardError`]) name the file, the line and the field.
 
+use crate::device::Device;
+use crate::devices::ir_ranger::Ranger;
+use crate::devices::lcd::LcdModule;
+use crate::devices::servo::ScanServo;
+use crate::devices::stepper::{Load, StepperMotor};
+use crate::devices::uart::Terminal;
+use crate::devices::Env;
 use crate::world::Footprint;
 use picsim_emulator::pins::Pin;
 use std::path::Path;
@@ -408,6 +415,22 @@ impl Board {
             }
         }
         Ok(b)
+    }
+
+    /// The robot's devices in the loop's order (sensor, servo, drive,
+    /// steer, lcd, console; see [`crate::sim`]), for a chip described by
+    /// `env`.
+    pub fn devices(&self, env: &Env) -> Vec<Box<dyn Device>> {
+        let w = &self.wiring;
+        let cps = env.cycles_per_second;
+        vec![
+            Box::new(Ranger::new("sensor", w.sensor, &self.sensor, env, env.seed)),
+            Box::new(ScanServo::new("servo", w.servo, &self.servo, cps)),
+            Box::new(StepperMotor::new("drive", w.drive, Load::Drive(self.drive.clone()), cps)),
+            Box::new(StepperMotor::new("steer", w.steer, Load::Steer(self.steer.clone()), cps)),
+            Box::new(LcdModule::new("lcd", w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
+            Box::new(Terminal::new("console", Some(w.console_tx), None, self.baud, cps)),
+        ]
     }
 
     /// Every wired MCU pin with the device pin's name, in a fixed order.

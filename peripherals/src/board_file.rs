@@ -89,6 +89,7 @@ impl BoardSpec {
         let env = Env {
             cycles_per_second: clock_hz / 4.0,
             supply_v,
+            seed: 0,
         };
         let mut devices: Vec<Box<dyn Device>> = Vec::new();
         // (pin index) → (device index, role) of its driver / pull
@@ -231,7 +232,7 @@ pin = "RB0"
     fn bad_boards_name_file_line_and_key() {
         assert_eq!(
             err("[[device]]\ntype = \"lamp\"\npin = \"RB0\"\n"),
-            "x.toml:2: device[0].type: unknown device type `lamp` (known: led, button, analog, clock, uart, lcd_hd44780, pull, probe)"
+            "x.toml:2: device[0].type: unknown device type `lamp` (known: led, button, analog, clock, uart, lcd_hd44780, pull, probe, ir_ranger, servo, stepper)"
         );
         assert_eq!(
             err("[[device]]\ntype = \"led\"\npin = \"RB0\"\ncolour = \"red\"\n"),

@@ -14,7 +14,10 @@
 //! [`crate::devices::REGISTRY`].
 
 use crate::chip::Chip;
-use crate::event::{Event, EventKind};
+use crate::event::{EventKind, Motor};
+use crate::event_log::EventLog;
+use crate::robot::World;
+use crate::sim::Outcome;
 use picsim_emulator::pins::{Pin, PinEdge};
 use std::any::Any;
 use std::fmt;
@@ -45,16 +48,20 @@ pub struct DevicePin {
 }
 
 /// What a device can do while the loop calls it: read the time and the
-/// levels the chip drives, drive pins and voltages, record events.
+/// levels the chip drives, drive pins and voltages, record events, read
+/// the other devices, and (on a robot board) move the robot in its world
+/// or end the run.
 pub struct Ctx<'a> {
     pub(crate) now: u64,
     pub(crate) cps: f64,
     pub(crate) chip: &'a mut dyn Chip,
     pub(crate) levels: &'a [Option<bool>; 40],
     pub(crate) pulls: &'a [Option<bool>; 40],
-    pub(crate) events: &'a mut Vec<Event>,
-    pub(crate) record: bool,
+    pub(crate) log: &'a mut EventLog,
     pub(crate) device: &'a str,
+    pub(crate) others: [&'a [Box<dyn Device>]; 2],
+    pub(crate) world: Option<&'a mut World>,
+    pub(crate) outcome: &'a mut Option<Outcome>,
 }
 
 impl fmt::Debug for Ctx<'_> {
@@ -111,17 +118,76 @@ impl Ctx<'_> {
         self.chip.set_pin_voltage(pin, volts);
     }
 
-    /// Record an event of this device at `now()`.
+    /// Record a note of this device at `now()` (`dev NAME TEXT`).
     pub fn note(&mut self, text: String) {
-        if self.record {
-            self.events.push(Event {
-                cycle: self.now,
-                kind: EventKind::Device {
-                    device: self.device.to_string(),
-                    text,
-                },
-            });
+        let kind = EventKind::Device {
+            device: self.device.to_string(),
+            text,
+        };
+        self.log.push(self.now, kind);
+    }
+
+    /// Record a typed event at `now()`.
+    pub fn push(&mut self, kind: EventKind) {
+        self.log.push(self.now, kind);
+    }
+
+    /// Record `half` half-steps of `motor` at `now()` (merged into runs).
+    pub fn step(&mut self, motor: Motor, half: i64) {
+        self.log.step(motor, self.now, half);
+    }
+
+    /// The first other device of type `T` (named `name`, if given).
+    pub fn other<T: 'static>(&self, name: Option<&str>) -> Option<&T> {
+        self.others
+            .iter()
+            .flat_map(|s| s.iter())
+            .filter(|d| name.is_none_or(|n| d.name() == n))
+            .find_map(|d| d.as_any().downcast_ref::<T>())
+    }
+
+    /// The first other device of type `T` for which `pred` holds.
+    pub fn find<T: 'static>(&self, pred: impl Fn(&T) -> bool) -> Option<&T> {
+        self.others
+            .iter()
+            .flat_map(|s| s.iter())
+            .filter_map(|d| d.as_any().downcast_ref::<T>())
+            .find(|t| pred(t))
+    }
+
+    /// The robot's world, on a maze run.
+    pub fn world(&self) -> Option<&World> {
+        self.world.as_deref()
+    }
+
+    /// The robot's world, mutably.
+    pub fn world_mut(&mut self) -> Option<&mut World> {
+        self.world.as_deref_mut()
+    }
+
+    /// Whether the run has ended.
+    pub fn finished(&self) -> bool {
+        self.outcome.is_some()
+    }
+
+    /// End the run with `outcome` at `now()` (the first call wins): records
+    /// the robot's pose (on a maze run) and the outcome, and closes the
+    /// open step runs.
+    pub fn finish(&mut self, outcome: Outcome) {
+        if self.outcome.is_some() {
+            return;
         }
+        if let Some(w) = &self.world {
+            self.log.push(self.now, EventKind::Pose { pose: w.pose });
+        }
+        self.log.push(
+            self.now,
+            EventKind::Outcome {
+                outcome: outcome.clone(),
+            },
+        );
+        self.log.flush();
+        *self.outcome = Some(outcome);
     }
 }
 

@@ -7,7 +7,7 @@
 //! |---|---|
 //! | controller | everything in [`crate::hd44780`]'s table: 4-bit interface, power-on state and busy times, strobes lost while busy |
 //! | pins | RS, E, D4–D7 as the chip drives them; a pin that is an input reads low at the LCD |
-//! | recorded | the visible text once it has stayed unchanged for 20 ms after a change (`dev NAME text "…" "…"`), lost strobes |
+//! | recorded | the visible text once it has stayed unchanged for 20 ms after a change (`lcd "…" "…"` in the event trace), each lost strobe (`lcd-lost`) |
 //! | power-on | the module powers up with the chip (cycle 0) |
 //! | not modelled | 8-bit bus wiring, reads (R/W), other geometries |
 //!
@@ -15,6 +15,7 @@
 
 use crate::board::BoardError;
 use crate::device::{Ctx, Device, DevicePin, PinUse};
+use crate::event::EventKind;
 use crate::devices::Env;
 use crate::hd44780::{Lcd, LcdStrobe};
 use crate::toml_file::Table;
@@ -115,7 +116,7 @@ impl Device for LcdModule {
         let (rs, e) = (hi(self.rs), hi(self.e));
         match self.lcd.pins(ctx.now(), rs, e, d) {
             LcdStrobe::Executed { .. } => self.dirty = Some(ctx.now() + self.settle),
-            LcdStrobe::Lost => ctx.note("lost-strobe".into()),
+            LcdStrobe::Lost => ctx.push(EventKind::LcdLost),
             _ => {}
         }
     }
@@ -126,8 +127,8 @@ impl Device for LcdModule {
         self.dirty = None;
         let v = self.lcd.visible();
         if v != self.shown {
-            ctx.note(format!("text {:?} {:?}", v[0], v[1]));
-            self.shown = v;
+            self.shown = v.clone();
+            ctx.push(EventKind::LcdText { lines: v });
         }
     }
     fn report(&self) -> Vec<String> {

@@ -13,10 +13,13 @@ use crate::toml_file::Table;
 pub mod analog;
 pub mod button;
 pub mod clock;
+pub mod ir_ranger;
 pub mod lcd;
 pub mod led;
 pub mod probe;
 pub mod pull;
+pub mod servo;
+pub mod stepper;
 pub mod uart;
 
 /// What a constructor may need to know about the board.
@@ -26,6 +29,9 @@ pub struct Env {
     pub cycles_per_second: f64,
     /// Supply voltage (V).
     pub supply_v: f64,
+    /// The run's seed: devices with random parts (jitter, noise) derive
+    /// theirs from it.
+    pub seed: u64,
 }
 
 /// A constructor: the device's `name`, its `[[device]]` table (it reads
@@ -43,6 +49,9 @@ pub const REGISTRY: &[(&str, Build)] = &[
     ("lcd_hd44780", lcd::build),
     ("pull", pull::build),
     ("probe", probe::build),
+    ("ir_ranger", ir_ranger::build),
+    ("servo", servo::build),
+    ("stepper", stepper::build),
 ];
 
 /// The constructor for `type`.

@@ -9,7 +9,7 @@
 //! | receiving | the waveform of the `rx` pin decoded by [`crate::uart::UartRx`] (mid-bit sampling at the terminal's own baud rate, framing errors counted); a baud mismatch gives wrong bytes or framing errors as on a real terminal |
 //! | sending | each byte is a frame of start bit, 8 data bits LSB first, stop bit; bit `i` of a frame starting at cycle `s` begins at `s + round(i·Fcy/baud)`; frames follow each other back to back; the line idles high from the start of the run |
 //! | delivery | a frame's edges are queued in the chip when it is sent, so each lands at its exact cycle and the chip does not stop for them |
-//! | text | received bytes are kept whole; lines for the event trace and the summary end at `\n`, `\r` is dropped |
+//! | text | received bytes are kept whole; lines for the event trace (`uart "…"`, followed by the robot's pose on a maze run) and the summary end at `\n`, `\r` is dropped; framing errors are recorded (`uart-framing-error`) |
 //! | not modelled | parity, 9-bit frames, flow control, break |
 //!
 //! Board keys: `rx` (the pin it listens to, normally RC6), `tx` (the pin it
@@ -18,6 +18,7 @@
 
 use crate::board::BoardError;
 use crate::device::{Ctx, Device, DevicePin, PinUse, SetValue};
+use crate::event::EventKind;
 use crate::devices::Env;
 use crate::toml_file::Table;
 use crate::uart::{UartOutput, UartRx};
@@ -34,6 +35,7 @@ pub struct Terminal {
     bit_cycles: f64,
     decoder: UartRx,
     received: Vec<u8>,
+    lines: Vec<String>,
     sent: u64,
     /// When the transmit line is free (cycles, fractional: the terminal's
     /// own bit clock runs on, so back-to-back frames do not drift).
@@ -51,6 +53,7 @@ impl Terminal {
             bit_cycles: cps / baud,
             decoder: UartRx::new(baud, cps),
             received: Vec::new(),
+            lines: Vec::new(),
             sent: 0,
             tx_free: 0.0,
         }
@@ -59,6 +62,11 @@ impl Terminal {
     /// Every byte received so far.
     pub fn received(&self) -> &[u8] {
         &self.received
+    }
+
+    /// The complete lines received so far (without `\r\n`).
+    pub fn lines(&self) -> &[String] {
+        &self.lines
     }
 
     /// Framing errors so far.
@@ -170,9 +178,13 @@ impl Device for Terminal {
             UartOutput::Byte(b) => self.received.push(b),
             UartOutput::Line(text) => {
                 self.received.push(b'\n');
-                ctx.note(format!("line {text:?}"));
+                self.lines.push(text.clone());
+                ctx.push(EventKind::UartLine { text });
+                if let Some(pose) = ctx.world().map(|w| w.pose) {
+                    ctx.push(EventKind::Pose { pose });
+                }
             }
-            UartOutput::FramingError => ctx.note("framing-error".into()),
+            UartOutput::FramingError => ctx.push(EventKind::UartFramingError),
             UartOutput::None => {}
         }
     }
