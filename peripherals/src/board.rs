@@ -1,33 +1,41 @@
-//! The board: which device pin goes to which MCU pin (as data), plus the
-//! robot's geometry and motor parameters, with a small text format.
+//! The robot's board: its parts (IR ranger, scan servo, drive and steering
+//! steppers, LCD, console) with their pins and parameters, the robot's
+//! geometry and the run's limits, read from a TOML board file.
 //!
 //! # Board file format
 //!
-//! Plain text, one `key = value` per line, grouped under `[section]`
-//! headers; `#` starts a comment; blank lines are ignored; keys not given
-//! keep the default ([`Board::default`], the paper's robot). Pins use the
-//! datasheet names (`RA0`, `rc2`); four-pin lists are separated by spaces.
-//! The full list of sections and keys, with units and defaults, is in
-//! `peripherals/BOARD.md`. Example:
+//! The one board format of picsim (`docs/boards.md`): `clock_hz`,
+//! `supply_v`, a `[robot]` table (geometry), a `[sim]` table (limits) and
+//! `[[device]]` tables. The first `ir_ranger`, `servo`, `stepper` with
+//! `motor = "drive"`, `stepper` with `motor = "steer"`, `lcd_hd44780` and
+//! `uart` are the robot's parts; a part the file does not list keeps its
+//! default ([`Board::default`], the paper's robot); every other device is
+//! added to the board as it is. The mapping from the keys of the old text
+//! format is in `peripherals/BOARD.md`. Example:
 //!
-//! ```text
-//! [wiring]
-//! servo = RC1          # servo signal moved to RC1
+//! ```toml
 //! [robot]
 //! wheelbase_mm = 120
-//! [console]
+//! [[device]]
+//! type = "servo"       # the scan servo moved to RC1
+//! pin = "RC1"
+//! [[device]]
+//! type = "uart"        # a faster console
+//! rx = "RC6"
 //! baud = 19200
 //! ```
 //!
-//! Errors ([`BoardError`]) name the file, the line and the field.
+//! Errors ([`BoardError`]) name the file, the line and the key.
 
+use crate::board_file::{self, MAX_BOARD_BYTES};
 use crate::device::Device;
-use crate::devices::ir_ranger::Ranger;
+use crate::devices::ir_ranger::{self, Ranger};
 use crate::devices::lcd::LcdModule;
-use crate::devices::servo::ScanServo;
-use crate::devices::stepper::{Load, StepperMotor};
+use crate::devices::servo::{self, ScanServo};
+use crate::devices::stepper::{self, Load, StepperMotor};
 use crate::devices::uart::Terminal;
 use crate::devices::Env;
+use crate::toml_file::{self, Table};
 use crate::world::Footprint;
 use picsim_emulator::pins::Pin;
 use std::path::Path;
@@ -52,6 +60,8 @@ pub struct Wiring {
     pub lcd_e: Pin,
     /// Console receive line ← chip TX (RC6).
     pub console_tx: Pin,
+    /// Console transmit line → chip RX (none on the paper's robot).
+    pub console_rx: Option<Pin>,
 }
 
 /// Robot geometry (mm).
@@ -158,7 +168,19 @@ pub struct Board {
     pub max_time_s: f64,
     /// No drive step for this long ends the run as stalled (s).
     pub stall_s: f64,
+    /// The parts' names: sensor, servo, drive, steer, lcd, console.
+    pub names: [String; 6],
+    /// The board's other devices: their index among the file's
+    /// `[[device]]` tables (for default names) and their tables.
+    pub extras: Vec<(usize, Table)>,
 }
+
+/// The built-in `robot` board: the paper's robot written out in full
+/// (`boards/robot.toml`); it parses to [`Board::default`].
+pub const ROBOT_TOML: &str = include_str!("../boards/robot.toml");
+
+/// The robot parts' default names, in the loop's order.
+pub const PART_NAMES: [&str; 6] = ["sensor", "servo", "drive", "steer", "lcd", "console"];
 
 fn pin(s: &str) -> Pin {
     Pin::parse(s).expect("valid default pin")
@@ -177,6 +199,7 @@ impl Default for Board {
                 lcd_rs: pin("RE0"),
                 lcd_e: pin("RE1"),
                 console_tx: pin("RC6"),
+                console_rx: None,
             },
             clock_hz: 20_000_000.0,
             supply_v: 5.0,
@@ -217,6 +240,8 @@ impl Default for Board {
             baud: 9600.0,
             max_time_s: 300.0,
             stall_s: 30.0,
+            names: PART_NAMES.map(String::from),
+            extras: Vec::new(),
         }
     }
 }
@@ -260,161 +285,129 @@ impl Board {
     /// Read and parse a board file.
     pub fn load(path: &Path) -> Result<Board, BoardError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| BoardError::Io {
+        let io = |m: String| BoardError::Io {
             file: file.clone(),
-            message: e.to_string(),
-        })?;
+            message: m,
+        };
+        let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+        if meta.len() > MAX_BOARD_BYTES {
+            return Err(io(format!("larger than {MAX_BOARD_BYTES} bytes")));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
         Board::parse(&file, &text)
     }
 
-    /// Parse board text; `file` names it in errors. Starts from the default
-    /// board and applies each key.
+    /// Parse a board file's text; `file` names it in errors. Starts from
+    /// the default robot and applies the file (see the module doc).
     pub fn parse(file: &str, text: &str) -> Result<Board, BoardError> {
+        let top = toml_file::parse(file, text)?;
         let mut b = Board::default();
-        let mut section = String::new();
-        let mut pin_lines: Vec<(Pin, usize, String)> = Vec::new();
-        let mut pulse_line = (0, String::from("servo.min_pulse_us"));
-        for (i, raw) in text.lines().enumerate() {
-            let line_no = i + 1;
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() {
-                continue;
-            }
-            let err = |field: &str, message: String| BoardError::Syntax {
-                file: file.to_string(),
-                line: line_no,
-                field: field.to_string(),
-                message,
+        b.clock_hz = top.num("clock_hz", b.clock_hz, 32_768.0, 20_000_000.0)?;
+        b.supply_v = top.num("supply_v", b.supply_v, 2.0, 5.5)?;
+        b.read_world(&top)?;
+        let env = Env {
+            cycles_per_second: b.cycles_per_second(),
+            supply_v: b.supply_v,
+            seed: 0,
+        };
+        let tables = top.tables("device")?;
+        let mut given: [Option<&Table>; 6] = [None; 6];
+        let mut extra_tables = Vec::new();
+        for (k, t) in tables.iter().enumerate() {
+            let kind = t.str("type")?;
+            let part = match kind {
+                "ir_ranger" => Some(0),
+                "servo" => Some(1),
+                "stepper" if t.choice("motor", &["drive", "steer"])? == "drive" => Some(2),
+                "stepper" => Some(3),
+                "lcd_hd44780" => Some(4),
+                "uart" => Some(5),
+                _ => None,
             };
-            if let Some(rest) = line.strip_prefix('[') {
-                let name = rest
-                    .strip_suffix(']')
-                    .ok_or_else(|| err(line, "section header needs a closing ']'".into()))?
-                    .trim();
-                if !SECTIONS.contains(&name) {
-                    return Err(err(
-                        name,
-                        format!("unknown section (known: {})", SECTIONS.join(", ")),
-                    ));
+            match part {
+                Some(i) if given[i].is_none() => {
+                    given[i] = Some(t);
+                    b.read_part(i, t, k)?;
+                    t.finish(&format!("the robot's {kind} takes the keys in peripherals/BOARD.md"))?;
                 }
-                section = name.to_string();
-                continue;
-            }
-            let (key, value) = line
-                .split_once('=')
-                .ok_or_else(|| err(line, "expected `key = value`".into()))?;
-            let (key, value) = (key.trim(), value.trim());
-            let field = format!("{section}.{key}");
-            let num = |lo: f64, hi: f64| -> Result<f64, BoardError> {
-                let v: f64 = value
-                    .parse()
-                    .map_err(|_| err(&field, format!("`{value}` is not a number")))?;
-                if !(lo..=hi).contains(&v) {
-                    return Err(err(&field, format!("{v} is outside {lo}..={hi}")));
-                }
-                Ok(v)
-            };
-            let one_pin = || -> Result<Pin, BoardError> {
-                Pin::parse(value)
-                    .ok_or_else(|| err(&field, format!("`{value}` is not a pin (RA0..RE2)")))
-            };
-            let four_pins = || -> Result<[Pin; 4], BoardError> {
-                let ps: Vec<&str> = value.split_whitespace().collect();
-                if ps.len() != 4 {
-                    return Err(err(&field, format!("expected 4 pins, got {}", ps.len())));
-                }
-                let mut out = [pin("RA0"); 4];
-                for (o, p) in out.iter_mut().zip(ps) {
-                    *o = Pin::parse(p).ok_or_else(|| err(&field, format!("`{p}` is not a pin")))?;
-                }
-                Ok(out)
-            };
-            match (section.as_str(), key) {
-                ("wiring", "sensor") => b.wiring.sensor = one_pin()?,
-                ("wiring", "servo") => b.wiring.servo = one_pin()?,
-                ("wiring", "drive") => b.wiring.drive = four_pins()?,
-                ("wiring", "steer") => b.wiring.steer = four_pins()?,
-                ("wiring", "lcd_data") => b.wiring.lcd_data = four_pins()?,
-                ("wiring", "lcd_rs") => b.wiring.lcd_rs = one_pin()?,
-                ("wiring", "lcd_e") => b.wiring.lcd_e = one_pin()?,
-                ("wiring", "console_tx") => b.wiring.console_tx = one_pin()?,
-                ("chip", "clock_hz") => b.clock_hz = num(32_768.0, 20_000_000.0)?,
-                ("chip", "supply_v") => b.supply_v = num(2.0, 5.5)?,
-                ("robot", "wheelbase_mm") => b.robot.wheelbase_mm = num(1.0, 10_000.0)?,
-                ("robot", "length_mm") => b.robot.footprint.length = num(1.0, 10_000.0)?,
-                ("robot", "width_mm") => b.robot.footprint.width = num(1.0, 10_000.0)?,
-                ("robot", "rear_overhang_mm") => {
-                    b.robot.footprint.rear_overhang = num(0.0, 10_000.0)?
-                }
-                ("robot", "sensor_forward_mm") => {
-                    b.robot.sensor_forward_mm = num(-10_000.0, 10_000.0)?
-                }
-                ("robot", "sensor_left_mm") => b.robot.sensor_left_mm = num(-10_000.0, 10_000.0)?,
-                ("drive", "travel_steps") => b.drive.travel_steps = num(1.0, 1e9)?,
-                ("drive", "travel_mm") => b.drive.travel_mm = num(1e-6, 1e9)?,
-                ("drive", "max_rate") => b.drive.max_rate = num(1.0, 1e6)?,
-                ("steer", "steps_per_rev") => b.steer.steps_per_rev = num(1.0, 1e9)?,
-                ("steer", "limit_deg") => b.steer.limit_deg = num(0.0, 89.0)?,
-                ("steer", "max_rate") => b.steer.max_rate = num(1.0, 1e6)?,
-                ("servo", "min_pulse_us") => b.servo.min_pulse_us = num(1.0, 1e5)?,
-                ("servo", "max_pulse_us") => b.servo.max_pulse_us = num(1.0, 1e5)?,
-                ("servo", "deg_per_s") => b.servo.deg_per_s = num(1e-3, 1e6)?,
-                ("servo", "ignore_below_us") => b.servo.ignore_below_us = num(0.0, 1e5)?,
-                ("servo", "ignore_above_us") => b.servo.ignore_above_us = num(0.0, 1e6)?,
-                ("sensor", "period_ms") => b.sensor.period_ms = num(0.01, 1e4)?,
-                ("sensor", "jitter_ms") => b.sensor.jitter_ms = num(0.0, 1e3)?,
-                ("sensor", "noise_mv") => b.sensor.noise_mv = num(0.0, 1e4)?,
-                ("sensor", "rays") => b.sensor.rays = num(1.0, 99.0)? as u32,
-                ("sensor", "beam_deg") => b.sensor.beam_deg = num(0.0, 90.0)?,
-                ("console", "baud") => b.baud = num(50.0, 1_250_000.0)?,
-                ("sim", "max_time_s") => b.max_time_s = num(0.0, 1e7)?,
-                ("sim", "stall_s") => b.stall_s = num(0.0, 1e7)?,
-                ("", _) => return Err(err(&field, "key before any [section]".into())),
-                _ => return Err(err(&field, "unknown key (see BOARD.md)".into())),
-            }
-            if section == "servo" && key.ends_with("_pulse_us") {
-                pulse_line = (line_no, field.clone());
-            }
-            if section == "wiring" {
-                pin_lines.retain(|(_, _, f)| *f != field);
-                let pins: Vec<Pin> = match key {
-                    "drive" => b.wiring.drive.to_vec(),
-                    "steer" => b.wiring.steer.to_vec(),
-                    "lcd_data" => b.wiring.lcd_data.to_vec(),
-                    _ => vec![one_pin()?],
-                };
-                for p in pins {
-                    pin_lines.push((p, line_no, field.clone()));
+                _ => {
+                    board_file::build_device(t, k, &env)?;
+                    extra_tables.push((k, *t));
                 }
             }
         }
-        if b.servo.min_pulse_us >= b.servo.max_pulse_us {
-            return Err(BoardError::Syntax {
-                file: file.into(),
-                line: pulse_line.0,
-                field: pulse_line.1,
-                message: "servo.min_pulse_us must be below servo.max_pulse_us".into(),
-            });
-        }
-        // Two devices on one pin: report the later line.
-        let all = b.wired_pins();
-        for (idx, (p, _)) in all.iter().enumerate() {
-            if let Some((q, name)) = all[..idx].iter().find(|(q, _)| q == p) {
-                let (line, field) = pin_lines
-                    .iter()
-                    .rev()
-                    .find(|(x, _, _)| x == q)
-                    .map(|(_, l, f)| (*l, f.clone()))
-                    .unwrap_or((0, "wiring".into()));
-                return Err(BoardError::Syntax {
-                    file: file.into(),
-                    line,
-                    field,
-                    message: format!("{p} is already wired to {name}"),
-                });
-            }
-        }
+        top.finish(board_file::TOP_KEYS)?;
+        b.extras = extra_tables.iter().map(|(k, t)| (*k, (*t).clone())).collect();
+        let devices = b.devices(&env);
+        let mut from: Vec<Option<&Table>> = given.to_vec();
+        from.extend(extra_tables.iter().map(|(_, t)| Some(*t)));
+        let wired: Vec<(&dyn Device, Option<&Table>)> =
+            devices.iter().map(|d| d.as_ref()).zip(from).collect();
+        board_file::check_wiring(&wired)?;
         Ok(b)
+    }
+
+    /// Apply the `[robot]` and `[sim]` tables of `top`.
+    pub(crate) fn read_world(&mut self, top: &Table) -> Result<(), BoardError> {
+        if let Some(r) = top.table_opt("robot")? {
+            let g = &mut self.robot;
+            g.wheelbase_mm = r.num("wheelbase_mm", g.wheelbase_mm, 1.0, 10_000.0)?;
+            g.footprint.length = r.num("length_mm", g.footprint.length, 1.0, 10_000.0)?;
+            g.footprint.width = r.num("width_mm", g.footprint.width, 1.0, 10_000.0)?;
+            g.footprint.rear_overhang =
+                r.num("rear_overhang_mm", g.footprint.rear_overhang, 0.0, 10_000.0)?;
+            g.sensor_forward_mm =
+                r.num("sensor_forward_mm", g.sensor_forward_mm, -10_000.0, 10_000.0)?;
+            g.sensor_left_mm = r.num("sensor_left_mm", g.sensor_left_mm, -10_000.0, 10_000.0)?;
+            r.finish("[robot] takes wheelbase_mm, length_mm, width_mm, rear_overhang_mm, sensor_forward_mm, sensor_left_mm")?;
+        }
+        if let Some(t) = top.table_opt("sim")? {
+            self.max_time_s = t.num("max_time_s", self.max_time_s, 0.0, 1e7)?;
+            self.stall_s = t.num("stall_s", self.stall_s, 0.0, 1e7)?;
+            t.finish("[sim] takes max_time_s, stall_s")?;
+        }
+        Ok(())
+    }
+
+    /// Read robot part `i` (in [`PART_NAMES`] order) from its table.
+    fn read_part(&mut self, i: usize, t: &Table, k: usize) -> Result<(), BoardError> {
+        let w = &mut self.wiring;
+        match i {
+            0 => {
+                w.sensor = t.pin("pin")?;
+                self.sensor = ir_ranger::params(t, &self.sensor)?;
+            }
+            1 => {
+                w.servo = t.pin("pin")?;
+                self.servo = servo::params(t, &self.servo)?;
+            }
+            2 | 3 => match stepper::params(t, self)? {
+                (coils, Load::Drive(p)) => {
+                    self.wiring.drive = coils;
+                    self.drive = p;
+                }
+                (coils, Load::Steer(p)) => {
+                    self.wiring.steer = coils;
+                    self.steer = p;
+                }
+            },
+            4 => {
+                w.lcd_rs = t.pin("rs")?;
+                w.lcd_e = t.pin("e")?;
+                w.lcd_data = [t.pin("d4")?, t.pin("d5")?, t.pin("d6")?, t.pin("d7")?];
+            }
+            _ => {
+                w.console_tx = t.pin("rx")?;
+                w.console_rx = t.pin_opt("tx")?;
+                self.baud = t.num("baud", self.baud, 50.0, 1_250_000.0)?;
+            }
+        }
+        let default = PART_NAMES[i];
+        self.names[i] = match t.str_opt("name")? {
+            None => default.to_string(),
+            Some(_) => board_file::device_name(t, default, k)?,
+        };
+        Ok(())
     }
 
     /// The robot's devices in the loop's order (sensor, servo, drive,
@@ -423,14 +416,22 @@ impl Board {
     pub fn devices(&self, env: &Env) -> Vec<Box<dyn Device>> {
         let w = &self.wiring;
         let cps = env.cycles_per_second;
-        vec![
-            Box::new(Ranger::new("sensor", w.sensor, &self.sensor, env, env.seed)),
-            Box::new(ScanServo::new("servo", w.servo, &self.servo, cps)),
-            Box::new(StepperMotor::new("drive", w.drive, Load::Drive(self.drive.clone()), cps)),
-            Box::new(StepperMotor::new("steer", w.steer, Load::Steer(self.steer.clone()), cps)),
-            Box::new(LcdModule::new("lcd", w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
-            Box::new(Terminal::new("console", Some(w.console_tx), None, self.baud, cps)),
-        ]
+        let n = &self.names;
+        let mut v: Vec<Box<dyn Device>> = vec![
+            Box::new(Ranger::new(&n[0], w.sensor, &self.sensor, env, env.seed)),
+            Box::new(ScanServo::new(&n[1], w.servo, &self.servo, cps)),
+            Box::new(StepperMotor::new(&n[2], w.drive, Load::Drive(self.drive.clone()), cps)),
+            Box::new(StepperMotor::new(&n[3], w.steer, Load::Steer(self.steer.clone()), cps)),
+            Box::new(LcdModule::new(&n[4], w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
+            Box::new(Terminal::new(&n[5], Some(w.console_tx), w.console_rx, self.baud, cps)),
+        ];
+        for (k, t) in &self.extras {
+            // Checked when the board was parsed: building again cannot fail.
+            if let Ok(d) = board_file::build_device(t, *k, env) {
+                v.push(d);
+            }
+        }
+        v
     }
 
     /// Every wired MCU pin with the device pin's name, in a fixed order.
@@ -465,9 +466,6 @@ impl Board {
     }
 }
 
-const SECTIONS: [&str; 10] = [
-    "wiring", "chip", "robot", "drive", "steer", "servo", "sensor", "console", "sim", "lcd",
-];
 
 #[cfg(test)]
 mod tests {
@@ -485,47 +483,59 @@ mod tests {
     }
 
     #[test]
+    fn the_builtin_robot_file_is_the_default_board() {
+        let b = Board::parse("robot.toml", ROBOT_TOML).unwrap();
+        assert_eq!(b, Board::default());
+    }
+
+    #[test]
     fn parse_overrides() {
         let b = Board::parse(
-            "t.board",
-            "# test\n[wiring]\nservo = rc1\ndrive = RD0 RD1 RD2 RD3\n[console]\nbaud = 19200 # fast\n",
+            "t.toml",
+            "# test\n[[device]]\ntype = \"servo\"\npin = \"rc1\"\n[[device]]\ntype = \"stepper\"\nmotor = \"drive\"\na = \"RD0\"\nb = \"RD1\"\nc = \"RD2\"\nd = \"RD3\"\n[[device]]\ntype = \"uart\"\nrx = \"RC6\"\nbaud = 19200 # fast\n[[device]]\ntype = \"led\"\npin = \"RB0\"\n",
         )
         .unwrap();
         assert_eq!(b.wiring.servo.to_string(), "RC1");
         assert_eq!(b.wiring.drive[3].to_string(), "RD3");
         assert_eq!(b.baud, 19200.0);
+        assert_eq!(b.servo, Board::default().servo);
+        assert_eq!(b.extras.len(), 1);
+        let env = Env {
+            cycles_per_second: 5e6,
+            supply_v: 5.0,
+            seed: 0,
+        };
+        let names: Vec<String> = b.devices(&env).iter().map(|d| d.name().to_string()).collect();
+        assert_eq!(names, ["sensor", "servo", "drive", "steer", "lcd", "console", "led4"]);
     }
 
     #[test]
-    fn errors_name_file_line_and_field() {
-        let e = Board::parse("x.board", "[robot]\nwheelbase_mm = abc\n").unwrap_err();
+    fn errors_name_file_line_and_key() {
+        let e = Board::parse("x.toml", "[robot]\nwheelbase_mm = \"abc\"\n").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "x.board:2: robot.wheelbase_mm: `abc` is not a number"
+            "x.toml:2: robot.wheelbase_mm: expected a number, found a string"
         );
-        let e = Board::parse("x.board", "[robot]\n\ncolour = red\n").unwrap_err();
+        let e = Board::parse("x.toml", "[robot]\n\ncolour = 1\n").unwrap_err();
         assert!(
-            e.to_string()
-                .starts_with("x.board:3: robot.colour: unknown key"),
+            e.to_string().starts_with("x.toml:3: robot.colour: unknown key"),
             "{e}"
         );
-        let e = Board::parse("x.board", "[wiring]\nservo = RA0\n").unwrap_err();
+        let e = Board::parse("x.toml", "[[device]]\ntype = \"servo\"\npin = \"RA0\"\n").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "x.board:2: wiring.servo: RA0 is already wired to sensor"
+            "x.toml:3: device[0].pin: RA0 is already wired to `sensor` (ir_ranger)"
         );
-        let e = Board::parse("x.board", "[wiring]\ndrive = RB0 RB1\n").unwrap_err();
-        assert!(e.to_string().contains("expected 4 pins"));
-        let e = Board::parse("x.board", "[nope]\n").unwrap_err();
-        assert!(e
-            .to_string()
-            .starts_with("x.board:1: nope: unknown section"));
-        let e = Board::parse("x.board", "[servo]\n\nmax_pulse_us = 400\n").unwrap_err();
+        let e = Board::parse("x.toml", "[[device]]\ntype = \"stepper\"\nmotor = \"drive\"\na = \"RB0\"\n").unwrap_err();
+        assert!(e.to_string().contains("device[0].b: missing"), "{e}");
+        let e = Board::parse("x.toml", "[nope]\n").unwrap_err();
+        assert!(e.to_string().starts_with("x.toml:1: nope: unknown key"), "{e}");
+        let e = Board::parse("x.toml", "[[device]]\ntype = \"servo\"\npin = \"RC2\"\n\nmax_pulse_us = 400\n").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "x.board:3: servo.max_pulse_us: servo.min_pulse_us must be below servo.max_pulse_us"
+            "x.toml:5: device[0].max_pulse_us: min_pulse_us must be below max_pulse_us"
         );
-        let e = Board::parse("x.board", "[chip]\nclock_hz = 40000000\n").unwrap_err();
+        let e = Board::parse("x.toml", "clock_hz = 40000000\n").unwrap_err();
         assert!(e.to_string().contains("outside"));
     }
 }

@@ -34,7 +34,14 @@ pub struct BoardSpec {
 
 /// The built-in boards: (name, description, TOML text). A scenario's or
 /// a run's `board` that is not a file names one of these.
-pub const BUILTIN: &[(&str, &str, &str)] = &[("bare", "the chip alone, no devices (20 MHz)", "")];
+pub const BUILTIN: &[(&str, &str, &str)] = &[
+    ("bare", "the chip alone, no devices (20 MHz)", ""),
+    (
+        "robot",
+        "the paper's robot: IR ranger on its scan servo, drive and steering steppers, LCD, console (20 MHz); its world with --maze",
+        crate::board::ROBOT_TOML,
+    ),
+];
 
 /// The built-in board `name`, parsed.
 pub fn builtin(name: &str) -> Option<Result<BoardSpec, BoardError>> {
@@ -81,74 +88,113 @@ impl BoardSpec {
         BoardSpec::from_table(&top)
     }
 
-    /// Build from a parsed document (also used for a board table inside
-    /// another file).
+    /// Build from a parsed document.
     pub fn from_table(top: &Table) -> Result<BoardSpec, BoardError> {
         let clock_hz = top.num("clock_hz", 20e6, 32_768.0, 20e6)?;
         let supply_v = top.num("supply_v", 5.0, 2.0, 5.5)?;
+        // A robot board's world keys mean nothing off a maze: read (and
+        // check) them all the same.
+        crate::board::Board::default().read_world(top)?;
         let env = Env {
             cycles_per_second: clock_hz / 4.0,
             supply_v,
             seed: 0,
         };
-        let mut devices: Vec<Box<dyn Device>> = Vec::new();
-        // (pin index) → (device index, role) of its driver / pull
-        let mut driver: [Option<(usize, &'static str)>; 40] = [None; 40];
-        let mut pull: [Option<usize>; 40] = [None; 40];
-        for (k, t) in top.tables("device")?.into_iter().enumerate() {
-            let kind = t.str("type")?;
-            let build = devices::lookup(kind).ok_or_else(|| {
-                t.error(
-                    "type",
-                    format!("unknown device type `{kind}` (known: {})", devices::kinds()),
-                )
-            })?;
-            let name = match t.str_opt("name")? {
-                Some("") => return Err(t.error("name", "must not be empty")),
-                Some(n) => n.to_string(),
-                None => format!("{kind}{}", k + 1),
-            };
-            if let Some(other) = devices.iter().find(|d| d.name() == name) {
-                return Err(t.error(
-                    "name",
-                    format!("`{name}` is already the name of a {}", other.kind()),
-                ));
-            }
-            let dev = build(&name, t, &env)?;
-            t.finish(&format!("a {kind} takes the keys in docs/boards.md"))?;
-            for p in dev.pins() {
-                let i = p.pin.index();
-                let clash = match p.usage {
-                    PinUse::Listen => None,
-                    PinUse::Drive => driver[i].replace((k, p.role)).map(|(o, _)| o),
-                    PinUse::Pull(_) => pull[i].replace(k),
-                };
-                if let Some(o) = clash {
-                    let what = if matches!(p.usage, PinUse::Drive) {
-                        "driven"
-                    } else {
-                        "pulled"
-                    };
-                    return Err(t.error(
-                        p.role,
-                        format!(
-                            "{} is already {what} by `{}` ({})",
-                            p.pin,
-                            devices[o].name(),
-                            devices[o].kind()
-                        ),
-                    ));
-                }
-            }
-            devices.push(dev);
+        let tables = top.tables("device")?;
+        let mut devices = Vec::new();
+        for (k, t) in tables.iter().enumerate() {
+            devices.push(build_device(t, k, &env)?);
         }
-        top.finish("a board file takes clock_hz, supply_v and [[device]] tables")?;
+        let wired: Vec<(&dyn Device, Option<&Table>)> = devices
+            .iter()
+            .zip(&tables)
+            .map(|(d, t)| (d.as_ref(), Some(*t)))
+            .collect();
+        check_wiring(&wired)?;
+        top.finish(TOP_KEYS)?;
         Ok(BoardSpec {
             clock_hz,
             supply_v,
             devices,
         })
     }
+}
+
+/// What a board file's top level takes, for the unknown-key error.
+pub(crate) const TOP_KEYS: &str =
+    "a board file takes clock_hz, supply_v, [robot], [sim] and [[device]] tables";
+
+/// The device of `[[device]]` table `t` (the `k`-th, for its default
+/// name): its `type` looked up in the registry, every key read.
+pub(crate) fn build_device(t: &Table, k: usize, env: &Env) -> Result<Box<dyn Device>, BoardError> {
+    let kind = t.str("type")?;
+    let build = devices::lookup(kind).ok_or_else(|| {
+        t.error(
+            "type",
+            format!("unknown device type `{kind}` (known: {})", devices::kinds()),
+        )
+    })?;
+    let name = device_name(t, kind, k)?;
+    let dev = build(&name, t, env)?;
+    t.finish(&format!("a {kind} takes the keys in docs/boards.md"))?;
+    Ok(dev)
+}
+
+/// The `name` of a device table, or `TYPE` + its 1-based index.
+pub(crate) fn device_name(t: &Table, kind: &str, k: usize) -> Result<String, BoardError> {
+    match t.str_opt("name")? {
+        Some("") => Err(t.error("name", "must not be empty")),
+        Some(n) => Ok(n.to_string()),
+        None => Ok(format!("{kind}{}", k + 1)),
+    }
+}
+
+/// The wiring rules over a board's devices in list order (`None`: a
+/// device not from the file, such as a robot part left at its default):
+/// names are unique; a pin belongs to one device, except that a `pull`
+/// (at most one per pin) and `probe`s may share it with one other device.
+/// Errors are reported at the later device's table.
+pub(crate) fn check_wiring(list: &[(&dyn Device, Option<&Table>)]) -> Result<(), BoardError> {
+    let mut owner: [Option<usize>; 40] = [None; 40];
+    let mut pull: [Option<usize>; 40] = [None; 40];
+    for (k, (dev, table)) in list.iter().enumerate() {
+        let fail = |key: &str, msg: String| match table {
+            Some(t) => t.error(key, msg),
+            None => BoardError::Syntax {
+                file: "<board>".into(),
+                line: 0,
+                field: format!("{}.{key}", dev.name()),
+                message: msg,
+            },
+        };
+        if let Some((other, _)) = list[..k].iter().find(|(d, _)| d.name() == dev.name()) {
+            return Err(fail(
+                "name",
+                format!("`{}` is already the name of a {}", dev.name(), other.kind()),
+            ));
+        }
+        for p in dev.pins() {
+            let i = p.pin.index();
+            let slot = match (p.usage, dev.kind()) {
+                (PinUse::Pull(_), _) => &mut pull[i],
+                (_, "probe") => continue,
+                _ => &mut owner[i],
+            };
+            if let Some(o) = slot.replace(k) {
+                let (od, _) = list[o];
+                let what = if matches!(p.usage, PinUse::Pull(_)) {
+                    "pulled by"
+                } else {
+                    "wired to"
+                };
+                return Err(fail(
+                    p.role,
+                    format!("{} is already {what} `{}` ({})", p.pin, od.name(), od.kind()),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -244,7 +290,7 @@ pin = "RB0"
         );
         assert_eq!(
             err("[[device]]\ntype = \"button\"\nname = \"a\"\npin = \"RB0\"\n[[device]]\ntype = \"clock\"\nname = \"b\"\npin = \"RB0\"\nhz = 10\n"),
-            "x.toml:8: device[1].pin: RB0 is already driven by `a` (button)"
+            "x.toml:8: device[1].pin: RB0 is already wired to `a` (button)"
         );
         assert_eq!(
             err("[[device]]\ntype = \"button\"\npin = \"RB0\"\nbounce = \"2 min\"\n"),
@@ -252,7 +298,7 @@ pin = "RB0"
         );
         assert_eq!(
             err("clock = 4\n"),
-            "x.toml:1: clock: unknown key (a board file takes clock_hz, supply_v and [[device]] tables)"
+            "x.toml:1: clock: unknown key (a board file takes clock_hz, supply_v, [robot], [sim] and [[device]] tables)"
         );
         assert_eq!(
             err("[[device]]\ntype = \"led\"\nname = \"x\"\npin = \"RB0\"\n[[device]]\ntype = \"led\"\nname = \"x\"\npin = \"RB1\"\n"),
@@ -262,9 +308,11 @@ pin = "RB0"
     }
 
     #[test]
-    fn a_led_and_a_probe_may_share_a_pin_but_not_two_pulls() {
-        let ok = "[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"probe\"\npin = \"RB0\"\n";
-        assert_eq!(BoardSpec::parse("x", ok).unwrap().devices.len(), 2);
+    fn a_probe_and_a_pull_may_share_a_pin_but_not_two_pulls() {
+        let ok = "[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"probe\"\npin = \"RB0\"\n[[device]]\ntype = \"pull\"\npin = \"RB0\"\n";
+        assert_eq!(BoardSpec::parse("x", ok).unwrap().devices.len(), 3);
+        let e = err("[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"button\"\npin = \"RB0\"\n");
+        assert_eq!(e, "x.toml:6: device[1].pin: RB0 is already wired to `led1` (led)");
         let e = err("[[device]]\ntype = \"pull\"\npin = \"RC3\"\n[[device]]\ntype = \"pull\"\npin = \"RC3\"\nto = \"down\"\n");
         assert_eq!(
             e,

@@ -9,7 +9,7 @@
 use crate::board::BoardError;
 use crate::duration::Duration;
 use picsim_emulator::pins::Pin;
-use std::cell::RefCell;
+use std::sync::Mutex;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -55,8 +55,9 @@ impl Value {
     }
 }
 
-/// A table: its entries in file order, and the keys read so far.
-#[derive(Clone, Debug, PartialEq)]
+/// A table: its entries in file order, and the keys read so far (behind
+/// a mutex, so a parsed board can be shared between threads).
+#[derive(Debug)]
 pub struct Table {
     /// The file name, for errors.
     pub file: String,
@@ -65,7 +66,28 @@ pub struct Table {
     /// Dotted path of the table (`device[2]`), for errors; empty at top.
     pub path: String,
     entries: Vec<(String, Item)>,
-    used: RefCell<Vec<String>>,
+    used: Mutex<Vec<String>>,
+}
+
+impl Clone for Table {
+    fn clone(&self) -> Table {
+        Table {
+            file: self.file.clone(),
+            line: self.line,
+            path: self.path.clone(),
+            entries: self.entries.clone(),
+            used: Mutex::new(self.used_keys()),
+        }
+    }
+}
+
+/// Tables are equal when their contents are (which keys were read does
+/// not matter).
+impl PartialEq for Table {
+    fn eq(&self, other: &Table) -> bool {
+        (&self.file, self.line, &self.path, &self.entries)
+            == (&other.file, other.line, &other.path, &other.entries)
+    }
 }
 
 /// 1-based line of byte `offset`.
@@ -136,7 +158,7 @@ fn table(
         line,
         path: path.to_string(),
         entries,
-        used: RefCell::new(Vec::new()),
+        used: Mutex::new(Vec::new()),
     })
 }
 
@@ -204,6 +226,10 @@ impl Table {
         self.item_line(key).is_some()
     }
 
+    fn used_keys(&self) -> Vec<String> {
+        self.used.lock().map(|u| u.clone()).unwrap_or_default()
+    }
+
     /// The raw item of `key`, marking it read.
     pub fn get(&self, key: &str) -> Option<&Item> {
         let item = self
@@ -211,13 +237,15 @@ impl Table {
             .iter()
             .find(|(k, _)| k == key)
             .map(|(_, i)| i)?;
-        self.used.borrow_mut().push(key.to_string());
+        if let Ok(mut u) = self.used.lock() {
+            u.push(key.to_string());
+        }
         Some(item)
     }
 
     /// Fail on the first key (in file order) that no getter read.
     pub fn finish(&self, known: &str) -> Result<(), BoardError> {
-        let used = self.used.borrow();
+        let used = self.used_keys();
         match self.entries.iter().find(|(k, _)| !used.contains(k)) {
             Some((k, i)) => Err(self.error_at(i.line, k, format!("unknown key ({known})"))),
             None => Ok(()),

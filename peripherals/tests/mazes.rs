@@ -137,8 +137,30 @@ fn the_example_in_mazes_md_works() {
 
 #[test]
 fn another_wiring_from_a_board_file_works_end_to_end() {
-    let text = "# rewired robot\n[wiring]\nservo = RC1\ndrive = RD0 RD1 RD2 RD3\nsteer = RA1 RA2 RA3 RA4\nconsole_tx = RB7\n[console]\nbaud = 19200\n";
-    let board = Board::parse("rewired.board", text).unwrap();
+    let text = r#"# rewired robot
+[[device]]
+type = "servo"
+pin = "RC1"
+[[device]]
+type = "stepper"
+motor = "drive"
+a = "RD0"
+b = "RD1"
+c = "RD2"
+d = "RD3"
+[[device]]
+type = "stepper"
+motor = "steer"
+a = "RA1"
+b = "RA2"
+c = "RA3"
+d = "RA4"
+[[device]]
+type = "uart"
+rx = "RB7"
+baud = 19200
+"#;
+    let board = Board::parse("rewired.toml", text).unwrap();
     assert_eq!(board.wiring.steer[0].to_string(), "RA1");
     let (s, d, _) = run_with("m1", board, 1);
     assert_eq!(s.outcome, Outcome::GoalReached, "{s}");
