@@ -38,6 +38,8 @@ pub struct BareRun {
     /// Stop before the first of these addresses reached (as written, and
     /// the address).
     pub stop_at: Vec<(String, u16)>,
+    /// Write the bytes the USART transmitted to this destination.
+    pub uart: Option<String>,
 }
 
 /// Parse `--trace-regs 0x0B,PORTB,counter`: addresses, SFR names of the
@@ -123,8 +125,24 @@ pub fn run(image: &Image, opts: &BareRun) -> Result<ExitCode, CliError> {
             &mut picsim_emulator::NoObserver,
         )
     };
+    if let Some(spec) = &opts.uart {
+        let mut sink = Sink::open(spec).map_err(|e| CliError::write(spec, e))?;
+        for b in mcu.usart_tx_log() {
+            std::io::Write::write_all(&mut sink, &[b.data as u8])
+                .map_err(|e| CliError::write(spec, e))?;
+        }
+        sink.commit().map_err(|e| CliError::write(spec, e))?;
+    }
+    let reached = matches!(stop, StopReason::Breakpoint(_));
+    finish(&mcu, opts, &stop.to_string(), reached)
+}
+
+/// The end of a bare or board run: the dump (`--dump`), the chip's
+/// warnings and the stop line on stderr; exit 0, or 1 when `--stop-at`
+/// was given and none of its addresses was `reached`.
+pub fn finish(mcu: &Mcu, opts: &BareRun, stop: &str, reached: bool) -> Result<ExitCode, CliError> {
     if opts.dump && opts.trace_insn.as_deref() != Some("-") {
-        out::with_stdout(|w| write_dump(&mcu, w))?;
+        out::with_stdout(|w| write_dump(mcu, w))?;
     }
     let warnings = mcu.warnings();
     for w in warnings.iter().take(MAX_WARNINGS) {
@@ -138,7 +156,7 @@ pub fn run(image: &Image, opts: &BareRun) -> Result<ExitCode, CliError> {
         );
     }
     let cycle = mcu.cycle();
-    let over = if stop == StopReason::CycleLimit && cycle > opts.cycles {
+    let over = if stop == "cycle limit" && cycle > opts.cycles {
         format!(
             "; --cycles {}: the last instruction began before the limit and took {} cycles",
             opts.cycles,
@@ -151,7 +169,7 @@ pub fn run(image: &Image, opts: &BareRun) -> Result<ExitCode, CliError> {
         "picsim: stopped: {stop} at cycle {cycle} (decimal; 0x{cycle:X} in traces and dumps), PC {:04X}{over}",
         mcu.pc()
     );
-    if !opts.stop_at.is_empty() && !matches!(stop, StopReason::Breakpoint(_)) {
+    if !opts.stop_at.is_empty() && !reached {
         let names: Vec<&str> = opts.stop_at.iter().map(|(n, _)| n.as_str()).collect();
         errln!(
             "picsim: --stop-at {} not reached: stopped by {stop}",

@@ -396,6 +396,14 @@ impl Chip for TraceChip {
     fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
         self.inner.set_pin_voltage(pin, volts);
     }
+
+    fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        self.inner.schedule_pin_level(pin, level, at);
+    }
+
+    fn pin_level(&self, pin: Pin) -> bool {
+        self.inner.pin_level(pin)
+    }
 }
 
 /// The header's values.

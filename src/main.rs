@@ -6,6 +6,7 @@ mod ann_cmd;
 mod asm_cmd;
 mod bare;
 mod bench_cmd;
+mod board_run;
 mod budget_cmd;
 mod chip;
 mod disasm_cmd;
@@ -14,8 +15,10 @@ mod event_trace;
 mod input;
 mod out;
 mod output;
+mod scenario;
 mod svg_out;
 mod sweep;
+mod test_cmd;
 mod trace_diff;
 mod vcd_out;
 mod world;
@@ -76,6 +79,9 @@ enum Command {
     Disasm(DisasmArgs),
     /// Assemble a gpasm source file.
     Asm(asm_cmd::AsmArgs),
+    /// List the built-in boards (`--board NAME`) and the device types a
+    /// board file can use.
+    Boards,
     /// List the built-in mazes.
     Mazes {
         /// Also draw each maze as ASCII art (50 mm per character).
@@ -94,6 +100,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Emulator speed: core, peripherals and a maze run (and gpsim's, when installed).
     Bench(bench_cmd::BenchArgs),
+    /// Run scenario files: stimulus and expectations; exit 0 all pass, 1 any fails, 2 bad input.
+    Test(test_cmd::TestArgs),
     /// Print a shell completion script: `picsim completions bash >
     /// ~/.local/share/bash-completion/completions/picsim`.
     Completions {
@@ -130,9 +138,10 @@ struct RunArgs {
     /// cycle after the limit.
     #[arg(long)]
     cycles: Option<String>,
-    /// Oscillator frequency in Hz.
-    #[arg(long, default_value = "20000000")]
-    clock: String,
+    /// Oscillator frequency in Hz [default: the board's, 20 MHz without
+    /// a board].
+    #[arg(long)]
+    clock: Option<String>,
     /// Write the instruction trace (format: docs/traces.md) to FILE or `-`.
     /// A maze run needs a window (--to).
     #[arg(long, value_name = "FILE|-")]
@@ -158,10 +167,12 @@ struct RunArgs {
     /// Run in this maze (built-in name or maze file) with the robot's board.
     #[arg(long)]
     maze: Option<String>,
-    /// Maze runs: board file (wiring, geometry, motor parameters; see
-    /// peripherals/BOARD.md).
-    #[arg(long)]
-    board: Option<PathBuf>,
+    /// Board: a TOML board file or a built-in board (`picsim boards`).
+    /// Maze runs: the robot's board (default `robot`; see
+    /// peripherals/BOARD.md); bare runs: the devices around the chip
+    /// (docs/boards.md).
+    #[arg(long, value_name = "NAME|FILE")]
+    board: Option<String>,
     /// Maze runs: seed for sensor noise and timing jitter [default: 0].
     /// It changes nothing when both are 0, as on the default board: give
     /// --noise or a board with jitter.
@@ -170,19 +181,22 @@ struct RunArgs {
     /// Maze runs: sensor noise, standard deviation in mV (default: the board's, 0).
     #[arg(long, value_name = "MV")]
     noise: Option<String>,
-    /// Maze runs: simulated-time limit in seconds.
+    /// Simulated-time limit in seconds (bare runs: instead of --cycles).
     #[arg(long)]
     max_time: Option<String>,
-    /// Maze runs: write every line the chip sent on the UART to FILE or `-`.
+    /// Maze runs: write every line the chip sent on the UART to FILE or
+    /// `-`; bare runs: every byte the USART transmitted.
     #[arg(long, value_name = "FILE|-")]
     uart: Option<String>,
-    /// Maze runs: write the event trace to FILE or `-`.
+    /// Write the event trace to FILE or `-` (bare runs: the board's
+    /// devices' events).
     #[arg(long, value_name = "FILE|-")]
     trace: Option<String>,
     /// Maze runs: log calls to and returns from these routines (needs symbols).
     #[arg(long, value_name = "NAME,...")]
     trace_calls: Option<String>,
-    /// Maze runs: write a VCD of the wired pins and internal signals.
+    /// Write a VCD: maze runs, the wired pins and internal signals; bare
+    /// runs, every I/O pin and internal signals.
     #[arg(long, value_name = "FILE|-")]
     vcd: Option<String>,
     /// Maze runs: write an SVG plot of the run.
@@ -320,6 +334,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
         }
         Command::Sweep(a) => sweep::run(&a),
         Command::Bench(a) => bench_cmd::run(&a),
+        Command::Test(a) => test_cmd::run(&a),
         Command::Budget(a) => budget_cmd::run(&a),
         Command::Completions { shell } => {
             use clap::CommandFactory;
@@ -350,6 +365,16 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
             out::with_stdout(|w| std::io::Write::write_all(w, &buf))?;
             Ok(ExitCode::SUCCESS)
         }
+        Command::Boards => {
+            for (name, description, _) in picsim_peripherals::board_file::BUILTIN {
+                outln!("{name:<6} {description}")?;
+            }
+            outln!(
+                "device types: {} (docs/boards.md)",
+                picsim_peripherals::devices::kinds()
+            )?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Mazes { ascii } => {
             for (name, description, _) in picsim_peripherals::builtin_mazes() {
                 outln!("{name:<4} {description}")?;
@@ -364,7 +389,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
 }
 
 fn run(a: RunArgs) -> Result<ExitCode, CliError> {
-    let clock = parse_number("--clock", &a.clock)?;
+    let clock = parse_number("--clock", a.clock.as_deref().unwrap_or("20000000"))?;
     if !(1..=40_000_000).contains(&clock) {
         return Err(CliError::Usage(format!(
             "--clock: {clock} Hz is outside 1 Hz..40 MHz"
@@ -373,24 +398,30 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
     if a.maze.is_some() || a.firmware.is_none() {
         return run_world(a, clock as u32);
     }
-    // Options of the world: refused by name until the bare chip has a
-    // board to give them meaning.
+    // Options of the world only.
     let maze_only = [
-        ("--trace", a.trace.is_some()),
         ("--trace-calls", a.trace_calls.is_some()),
-        ("--vcd", a.vcd.is_some()),
         ("--svg", a.svg.is_some()),
-        ("--uart", a.uart.is_some()),
-        ("--board", a.board.is_some()),
-        ("--seed", a.seed.is_some()),
         ("--noise", a.noise.is_some()),
-        ("--max-time", a.max_time.is_some()),
+        ("--seed", a.seed.is_some()),
     ];
     if let Some((name, _)) = maze_only.iter().find(|(_, given)| *given) {
         return Err(CliError::Usage(format!(
-            "run: {name} is for maze runs (--maze); the bare chip (--cycles) has no board"
+            "run: {name} is for maze runs (--maze): the bare chip has no robot"
         )));
     }
+    if a.cycles.is_some() && a.max_time.is_some() {
+        return Err(CliError::Usage(
+            "run: give --cycles or --max-time, not both".into(),
+        ));
+    }
+    one_stdout(&a)?;
+    let board = a.board.as_deref().map(board_run::load_board).transpose()?;
+    // The board's clock, unless --clock is given.
+    let clock = match (&board, &a.clock) {
+        (Some((b, _)), None) => b.clock_hz as u64,
+        _ => clock,
+    };
     let Some(fw) = a.firmware.clone() else {
         return Err(CliError::Usage("run: no firmware".into()));
     };
@@ -408,9 +439,13 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
-        cycles: match &a.cycles {
-            Some(c) => parse_number("--cycles", c)?,
-            None => bare::DEFAULT_CYCLES,
+        cycles: match (&a.cycles, &a.max_time) {
+            (Some(c), _) => parse_number("--cycles", c)?,
+            (None, Some(t)) => {
+                let s = parse_seconds("--max-time", t)?;
+                (s * clock as f64 / 4.0).round() as u64
+            }
+            (None, None) => bare::DEFAULT_CYCLES,
         },
         clock_hz: clock as u32,
         trace_insn: a.trace_insn,
@@ -419,8 +454,60 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
         to,
         dump: a.dump,
         stop_at,
+        uart: a.uart,
     };
-    bare::run(&image, &opts)
+    let outputs = board_run::BoardOutputs {
+        trace: a.trace,
+        vcd: a.vcd,
+    };
+    match board {
+        Some((b, name)) => board_run::run(&image, &opts, b, &name, &outputs),
+        None if outputs.trace.is_some() || outputs.vcd.is_some() => {
+            let bare = picsim_peripherals::BoardSpec::bare(clock as f64);
+            board_run::run(&image, &opts, bare, "bare", &outputs)
+        }
+        None => bare::run(&image, &opts),
+    }
+}
+
+/// At most one output on stdout; with one there, the summary goes to
+/// stderr so that stdout holds that output alone.
+fn one_stdout(a: &RunArgs) -> Result<(), CliError> {
+    let on_stdout: Vec<&str> = [
+        ("--trace", &a.trace),
+        ("--trace-insn", &a.trace_insn),
+        ("--vcd", &a.vcd),
+        ("--svg", &a.svg),
+        ("--uart", &a.uart),
+    ]
+    .iter()
+    .filter(|(_, v)| v.as_deref() == Some("-"))
+    .map(|(n, _)| *n)
+    .collect();
+    if on_stdout.len() > 1 || (on_stdout.len() == 1 && a.dump) {
+        let mut names = on_stdout.clone();
+        if a.dump {
+            names.push("--dump");
+        }
+        return Err(CliError::Usage(format!(
+            "run: {} write to stdout (`-`): only one output can; give the others a file",
+            match names.split_last() {
+                Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+                None => String::new(),
+            }
+        )));
+    }
+    Ok(())
+}
+
+/// A number of seconds (`--max-time 2.5`).
+fn parse_seconds(what: &str, s: &str) -> Result<f64, CliError> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=1e7).contains(&v) => Ok(v),
+        _ => Err(CliError::Usage(format!(
+            "{what}: '{s}' is not a number of seconds in 0..=1e7"
+        ))),
+    }
 }
 
 fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
@@ -501,7 +588,7 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
                 .ok_or_else(|| CliError::Usage(format!("--noise: '{s}' is not 0..10000 mV")))
         })
         .transpose()?;
-    let clock_hz = (a.clock != "20000000").then_some(clock);
+    let clock_hz = a.clock.is_some().then_some(clock);
     let (trace_regs, from, to) = insn_trace_window(&a, &image)?;
     let outputs = world::Outputs {
         trace: a.trace,

@@ -475,7 +475,10 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
         ),
     };
     let (mut board, board_name) = match &a.board {
-        Some(p) => (crate::world::load_board(p)?.0, file_name(p)),
+        Some(p) => (
+            crate::world::load_board(&p.to_string_lossy())?.0,
+            file_name(p),
+        ),
         None => (Board::default(), "default".to_string()),
     };
     if let Some(mv) = a.noise {

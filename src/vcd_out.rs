@@ -42,7 +42,7 @@ impl Sample {
 pub struct VcdInput<'a> {
     /// Fosc in Hz.
     pub clock_hz: f64,
-    /// Wired pins and their board names.
+    /// Wired pins and their board names (empty: the pin's name alone).
     pub pins: &'a [(Pin, &'static str)],
     /// Their levels at cycle 0 (`None`: input).
     pub initial: &'a [Option<bool>],
@@ -128,7 +128,11 @@ pub fn write<W: Write>(out: &mut W, v: &VcdInput) -> io::Result<()> {
     let mut pin_ids: Vec<IdCode> = Vec::new();
     let analog: Vec<bool> = v.pins.iter().map(|(_, name)| *name == "sensor").collect();
     for (k, (p, name)) in v.pins.iter().enumerate() {
-        let n = format!("{p}_{}", name.replace('.', "_"));
+        let n = if name.is_empty() {
+            p.to_string()
+        } else {
+            format!("{p}_{}", name.replace('.', "_"))
+        };
         pin_ids.push(if analog[k] {
             w.add_var(VarType::Real, 64, &n, None)?
         } else {

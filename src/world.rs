@@ -53,8 +53,8 @@ pub struct WorldRun<'a> {
     pub firmware_name: String,
     /// Built-in maze name or maze file.
     pub maze: &'a str,
-    /// Board file (`None`: the default robot).
-    pub board: Option<&'a Path>,
+    /// Board file or `robot` (`None`: the default robot).
+    pub board: Option<&'a str>,
     /// Seed for sensor noise/jitter.
     pub seed: u64,
     /// Sensor noise override in mV (`None`: the board's).
@@ -106,8 +106,13 @@ pub fn load_maze(spec: &str) -> Result<(Maze, String), CliError> {
     ))
 }
 
-/// Load a board file; also returns the header text (name and hash).
-pub fn load_board(path: &Path) -> Result<(Board, String), CliError> {
+/// Load the robot's board: the built-in `robot`, or a board file; also
+/// returns the header text (name and hash).
+pub fn load_board(spec: &str) -> Result<(Board, String), CliError> {
+    let path = Path::new(spec);
+    if spec == "robot" && !path.exists() {
+        return Ok((Board::default(), "default".to_string()));
+    }
     let text = input::read_text(path, "board", MAX_FILE, |e| {
         CliError::Input(format!("{}: {e}", path.display()))
     })?;

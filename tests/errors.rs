@@ -246,12 +246,12 @@ fn board_bad_pin_names_the_line_and_key() {
         "board_pin",
         &[
             ("f.hex", hex.as_bytes()),
-            ("b.board", b"[wiring]\nservo = RZ9\n"),
+            ("b.board", b"[[device]]\ntype = \"servo\"\npin = \"RZ9\"\n"),
         ],
         &[
             "run", "f.hex", "--maze", "m1", "--board", "b.board", "--uart", "u.txt",
         ],
-        "picsim: error: b.board:2: wiring.servo: `RZ9` is not a pin (RA0..RE2)",
+        "picsim: error: b.board:3: device[0].pin: `RZ9` is not a pin (RA0..RA5, RB0..RB7, RC0..RC7, RD0..RD7, RE0..RE2)",
     );
 }
 
@@ -267,8 +267,8 @@ fn board_unknown_section_names_the_line() {
         &[
             "run", "f.hex", "--maze", "m1", "--board", "b.board", "--uart", "u.txt",
         ],
-        "picsim: error: b.board:2: nosuch: unknown section (known: wiring, chip, robot, drive, \
-         steer, servo, sensor, console, sim, lcd)",
+        "picsim: error: b.board:2: nosuch: unknown key (a board file takes clock_hz, supply_v, \
+         [robot], [sim] and [[device]] tables)",
     );
 }
 
@@ -662,26 +662,33 @@ fn cli_maze_instruction_trace_needs_a_window() {
     );
 }
 
-/// #22 point 5: options of the world are refused on the bare chip, by name.
+/// #22 point 5 / #14 point 5: options of the robot's world are refused
+/// on the bare chip, by name (--board, --uart, --max-time, --trace and
+/// --vcd apply to it: tests/board_run.rs).
 #[test]
 fn cli_maze_options_on_the_bare_chip_are_refused() {
     let hex = good_hex();
     for (opt, value) in [
-        ("--uart", "u.txt"),
         ("--seed", "3"),
-        ("--max-time", "2"),
-        ("--board", "b.board"),
         ("--noise", "5"),
+        ("--svg", "p.svg"),
+        ("--trace-calls", "main"),
     ] {
         check(
             "cli_bare_world",
             &[("f.hex", hex.as_bytes())],
             &["run", "f.hex", "--cycles", "100", opt, value],
             &format!(
-                "picsim: error: run: {opt} is for maze runs (--maze); the bare chip (--cycles) has no board"
+                "picsim: error: run: {opt} is for maze runs (--maze): the bare chip has no robot"
             ),
         );
     }
+    check(
+        "cli_bare_both_limits",
+        &[("f.hex", hex.as_bytes())],
+        &["run", "f.hex", "--cycles", "100", "--max-time", "1"],
+        "picsim: error: run: give --cycles or --max-time, not both",
+    );
 }
 
 /// #22 point 6: the default cycle limit is documented, and a `--stop-at`

@@ -1,0 +1,234 @@
+//! `picsim run FIRMWARE --board BOARD`: the firmware on a board of plug-in
+//! devices without a maze (the bare chip is the board with no devices):
+//! the plug-in loop ([`Bench`]) to a cycle limit or a `--stop-at` address,
+//! with the event trace (`--trace`), the instruction trace, a VCD of every
+//! I/O pin (`--vcd`) and what the USART sent (`--uart`).
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use picsim_emulator::image::Image;
+use picsim_emulator::pins::Pin;
+use picsim_emulator::trace::InsnTracer;
+use picsim_emulator::{Mcu, McuOptions};
+use picsim_peripherals::board_file::{self, BoardSpec};
+use picsim_peripherals::{Bench, Chip};
+
+use crate::bare::BareRun;
+use crate::error::CliError;
+use crate::event_trace::{self, ChipRecord, Header, Probes, TraceChip};
+use crate::output::Sink;
+use crate::vcd_out;
+
+/// A board for `--board NAME|FILE`: a file when one exists by that name,
+/// else a built-in board (`picsim boards`). Also returns the trace header
+/// text (name and hash).
+pub fn load_board(spec: &str) -> Result<(BoardSpec, String), CliError> {
+    let path = Path::new(spec);
+    if path.exists() {
+        let text = crate::input::read_text(path, "board", board_file::MAX_BOARD_BYTES, |e| {
+            CliError::Input(format!("{spec}: {e}"))
+        })?;
+        let b = BoardSpec::parse(&path.display().to_string(), &text)
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        let name = path
+            .file_name()
+            .map_or(spec.into(), |n| n.to_string_lossy().into_owned());
+        return Ok((
+            b,
+            format!("{name} fnv64={:016X}", event_trace::fnv64(text.as_bytes())),
+        ));
+    }
+    match board_file::builtin(spec) {
+        Some(b) => Ok((
+            b.map_err(|e| CliError::Input(e.to_string()))?,
+            spec.to_string(),
+        )),
+        None => Err(CliError::Usage(format!(
+            "--board: '{spec}' is neither a file nor a built-in board ({})",
+            board_file::BUILTIN
+                .iter()
+                .map(|b| b.0)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
+    }
+}
+
+/// The outputs only a board run writes.
+#[derive(Debug, Default, Clone)]
+pub struct BoardOutputs {
+    /// Event trace destination.
+    pub trace: Option<String>,
+    /// VCD destination.
+    pub vcd: Option<String>,
+}
+
+/// Every I/O pin of the 40-pin package, for the VCD (named by the pin).
+fn all_pins() -> Vec<(Pin, &'static str)> {
+    (0..40)
+        .filter_map(Pin::from_index)
+        .map(|p| (p, ""))
+        .collect()
+}
+
+/// Run `image` on `board` to `opts.cycles` (or a `--stop-at` address):
+/// exit 0, or 1 when `--stop-at` was given and not reached.
+pub fn run(
+    image: &Image,
+    opts: &BareRun,
+    board: BoardSpec,
+    board_name: &str,
+    out: &BoardOutputs,
+) -> Result<ExitCode, CliError> {
+    let open = |spec: &Option<String>| -> Result<Option<(String, Sink)>, CliError> {
+        spec.as_ref()
+            .map(|s| {
+                Sink::open(s)
+                    .map(|k| (s.clone(), k))
+                    .map_err(|e| CliError::write(s, e))
+            })
+            .transpose()
+    };
+    let mut trace_sink = open(&out.trace)?;
+    let mut vcd_sink = open(&out.vcd)?;
+    let mut uart_sink = open(&opts.uart)?;
+    let mut probes = Probes::default();
+    probes.signals = vcd_sink.is_some();
+    let insn = open(&opts.trace_insn)?;
+    if let Some((spec, sink)) = insn {
+        let mut t = InsnTracer::new(sink, opts.trace_regs.clone()).window(opts.from, opts.to);
+        let header = vec![
+            format!("picsim={}", crate::VERSION),
+            format!(
+                "clock: {} Hz, board {board_name}, cycles {}",
+                opts.clock_hz, opts.cycles
+            ),
+            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
+        ];
+        t.header(&opts.program, &header)
+            .map_err(|e| CliError::write(&spec, e))?;
+        probes.insn = Some((t, opts.from, opts.to));
+    }
+    let mut mcu = Mcu::new(
+        image,
+        McuOptions {
+            clock_hz: opts.clock_hz,
+            vdd: board.supply_v,
+        },
+    );
+    let stops: Vec<u16> = opts.stop_at.iter().map(|(_, a)| *a).collect();
+    if stops.len() == 1 {
+        mcu.set_breakpoint(Some(stops[0]));
+    }
+    let pins = all_pins();
+    let initial: Vec<Option<bool>> = pins.iter().map(|(p, _)| mcu.pin_driven(*p)).collect();
+    let mut chip = TraceChip::new(mcu, trace_sink.is_some() || vcd_sink.is_some(), probes);
+    chip.keep_edges = vcd_sink.is_some();
+    let cps = opts.clock_hz as f64 / 4.0;
+    let mut bench = Bench::new(chip, cps, board.devices);
+    bench.set_recording(trace_sink.is_some());
+    if vcd_sink.is_some() {
+        for (p, _) in &pins {
+            bench.watch(*p);
+        }
+    }
+    // Run: one breakpoint is the chip's; several are checked every cycle.
+    let mut reached = None;
+    while !bench.done() && bench.cycle() < opts.cycles {
+        let pc = bench.chip().inner.0.pc();
+        if stops.len() > 1 && stops.contains(&pc) {
+            reached = Some(pc);
+            break;
+        }
+        let to = if stops.len() > 1 {
+            bench.cycle() + 1
+        } else {
+            opts.cycles
+        };
+        bench.step(to);
+        let _ = bench.take_watched_edges();
+    }
+    let mcu = &bench.chip().inner.0;
+    if reached.is_none() && stops.len() == 1 && bench.halted().is_some() && mcu.pc() == stops[0] {
+        reached = Some(stops[0]);
+    }
+    let stop_text = match (reached, bench.halted()) {
+        (Some(pc), _) => format!("breakpoint {pc:04X}"),
+        (None, Some(why)) => why.to_string(),
+        (None, None) => "cycle limit".to_string(),
+    };
+    // Outputs.
+    let chip = bench.chip();
+    let mut probes = chip.probes.borrow_mut();
+    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), &opts.trace_insn) {
+        let sink = t.finish().map_err(|e| CliError::write(spec, e))?;
+        sink.commit().map_err(|e| CliError::write(spec, e))?;
+    }
+    if let Some((spec, mut sink)) = uart_sink.take() {
+        for b in chip.inner.0.usart_tx_log() {
+            sink.write_all(&[b.data as u8])
+                .map_err(|e| CliError::write(&spec, e))?;
+        }
+        sink.commit().map_err(|e| CliError::write(&spec, e))?;
+    }
+    if let Some((spec, mut sink)) = trace_sink.take() {
+        let warnings: Vec<(u64, ChipRecord)> = chip
+            .inner
+            .0
+            .warnings()
+            .iter()
+            .map(|x| {
+                let (c, t) = event_trace::warning_line(x);
+                (c, ChipRecord::Warn(t))
+            })
+            .collect();
+        let records = event_trace::merge_records(vec![
+            chip.adc.clone(),
+            warnings,
+            std::mem::take(&mut probes.records),
+        ]);
+        let h = Header {
+            firmware: opts.program.clone(),
+            firmware_hash: event_trace::image_hash(image),
+            words: image.words_used(),
+            maze: "none".into(),
+            board: board_name.to_string(),
+            seed: 0,
+            clock_hz: u64::from(opts.clock_hz),
+        };
+        event_trace::write_trace(&mut sink, &h, bench.events(), &records)
+            .map_err(|e| CliError::write(&spec, e))?;
+        sink.commit().map_err(|e| CliError::write(&spec, e))?;
+    }
+    if let Some((spec, mut sink)) = vcd_sink.take() {
+        let adc: Vec<(u64, u16)> = chip
+            .adc
+            .iter()
+            .filter_map(|(c, r)| match r {
+                ChipRecord::Adc { result, .. } => Some((*c, *result)),
+                _ => None,
+            })
+            .collect();
+        let v = vcd_out::VcdInput {
+            sensor: &[],
+            adc: &adc,
+            clock_hz: f64::from(opts.clock_hz),
+            pins: &pins,
+            initial: &initial,
+            edges: &chip.edges,
+            signals: &probes.sig_changes,
+            samples: &[],
+            end: chip.cycle(),
+        };
+        vcd_out::write(&mut sink, &v).map_err(|e| CliError::write(&spec, e))?;
+        sink.commit().map_err(|e| CliError::write(&spec, e))?;
+    }
+    drop(probes);
+    for line in bench.report() {
+        crate::out::errln!("picsim: board: {line}");
+    }
+    let mcu = &bench.chip().inner.0;
+    crate::bare::finish(mcu, opts, &stop_text, reached.is_some())
+}
