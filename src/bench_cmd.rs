@@ -54,6 +54,10 @@ pub struct BenchArgs {
     /// The gpsim executable.
     #[arg(long, default_value = "gpsim")]
     gpsim: String,
+    /// Also time these scenarios (`picsim test` files) on their boards,
+    /// each next to its firmware on the bare chip for as many cycles.
+    #[arg(long, value_name = "FILE")]
+    scenario: Vec<std::path::PathBuf>,
 }
 
 /// A duration measured both ways.
@@ -221,6 +225,51 @@ struct Row {
     note: String,
 }
 
+/// Wall time to gather per scenario figure, at least (s): a scenario run
+/// lasts milliseconds, so it is repeated.
+const SCENARIO_WALL_S: f64 = 0.5;
+
+/// For each scenario: its runs on its board (repeated to about half a
+/// second, fresh board each time) against the same firmware on the bare
+/// chip for the same cycles, in emulated cycles per second of wall time;
+/// the best of `repeat` such measurements each.
+fn scenario_rows(paths: &[std::path::PathBuf], repeat: u32) -> Result<Vec<String>, CliError> {
+    let mut rows = Vec::new();
+    for path in paths {
+        let (mcu, once) = crate::test_cmd::bench_case(path)?;
+        let ((cycles, passed), first) = measure(|| once(mcu), false);
+        let runs = ((SCENARIO_WALL_S / first.wall.max(1e-6)).ceil() as u32).clamp(1, 100_000);
+        let mut best_board: f64 = 0.0;
+        let mut best_bare: f64 = 0.0;
+        for _ in 0..repeat.max(1) {
+            let mut wall = 0.0;
+            for _ in 0..runs {
+                let (mcu, once) = crate::test_cmd::bench_case(path)?;
+                let (_, took) = measure(|| once(mcu), false);
+                wall += took.wall;
+            }
+            best_board = best_board.max(cycles as f64 * f64::from(runs) / wall);
+            // The same firmware, chip and options, without the board.
+            let mut wall = 0.0;
+            for _ in 0..runs {
+                let (mut mcu, _) = crate::test_cmd::bench_case(path)?;
+                let (_, took) = measure(|| mcu.run_until(cycles), false);
+                wall += took.wall;
+            }
+            best_bare = best_bare.max(cycles as f64 * f64::from(runs) / wall);
+        }
+        rows.push(format!(
+            "scenario {}: {cycles} cycles x {runs} runs: {:.1} M/s on its board, {:.1} M/s bare: {:.0}%{}",
+            path.display(),
+            best_board / 1e6,
+            best_bare / 1e6,
+            100.0 * best_board / best_bare,
+            if passed { "" } else { " (the scenario FAILED)" }
+        ));
+    }
+    Ok(rows)
+}
+
 fn mcps(cycles: u64, t: f64) -> f64 {
     cycles as f64 / t / 1e6
 }
@@ -271,6 +320,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         hex: fw.hex.clone(),
         note: "the maze row's firmware on the bare chip, no world".into(),
     });
+    let scenarios = scenario_rows(&a.scenario, a.repeat)?;
     let gpsim = !a.no_gpsim && gpsim_available(&a.gpsim);
     outln!(
         "picsim bench: emulated instruction cycles per second (best of {}; \
@@ -291,6 +341,9 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
             mcps(r.cycles, r.took.wall),
             r.note
         )?;
+    }
+    for r in &scenarios {
+        outln!("{r}")?;
     }
     if !gpsim {
         outln!(

@@ -473,15 +473,21 @@ impl Runner {
     }
 }
 
+/// The chip options of a prepared scenario (its board's clock and supply).
+fn chip_options(p: &Prepared) -> McuOptions {
+    McuOptions {
+        clock_hz: p.clock_hz.round() as u32,
+        vdd: p.supply_v,
+    }
+}
+
 /// Run one prepared scenario on its board.
 fn execute(p: &Prepared, board: BoardSpec) -> Outcome {
-    let mcu = Mcu::new(
-        &p.image,
-        McuOptions {
-            clock_hz: p.clock_hz.round() as u32,
-            vdd: p.supply_v,
-        },
-    );
+    execute_on(p, board, Mcu::new(&p.image, chip_options(p)))
+}
+
+/// [`execute`] on a chip built from the scenario's image.
+fn execute_on(p: &Prepared, board: BoardSpec, mcu: Mcu) -> Outcome {
     let cps = board.cycles_per_second();
     let mut bench = Bench::new(McuChip(mcu), cps, board.devices);
     bench.set_recording(false);
@@ -522,6 +528,19 @@ fn execute(p: &Prepared, board: BoardSpec) -> Outcome {
         panic: None,
         notes,
     }
+}
+
+/// One run of the scenario at `path` for `picsim bench`: a chip built
+/// for it and a closure that runs the scenario once on that chip and a
+/// fresh board (parsing and the chip's construction outside the closure,
+/// so only the run is timed), returning (cycles run, passed).
+pub(crate) fn bench_case(path: &Path) -> Result<(Mcu, impl FnOnce(Mcu) -> (u64, bool)), CliError> {
+    let (p, board) = prepare(path, None)?;
+    let mcu = Mcu::new(&p.image, chip_options(&p));
+    Ok((mcu, move |mcu| {
+        let o = execute_on(&p, board, mcu);
+        (o.cycle, o.failure.is_none())
+    }))
 }
 
 /// [`execute`], with a panic turned into an outcome.

@@ -209,10 +209,7 @@ msg:
     assert_eq!(t.received(), b"READY\r\n");
     assert_eq!(t.framing_errors(), 0);
     let ev: Vec<String> = b.events().iter().map(|e| e.to_string()).collect();
-    assert!(
-        ev.iter().any(|e| e.ends_with("uart \"READY\"")),
-        "{ev:?}"
-    );
+    assert!(ev.iter().any(|e| e.ends_with("uart \"READY\"")), "{ev:?}");
 }
 
 #[test]

@@ -377,8 +377,8 @@ fn cli_unknown_option_and_subcommand() {
             "picsim: error: unexpected argument '--frobnicate' found (see `picsim run --help`)",
         ),
         (
-            vec!["bogus"],
-            "picsim: error: unrecognized subcommand 'bogus' (see `picsim --help`)",
+            vec!["zzzz"],
+            "picsim: error: unrecognized subcommand 'zzzz' (see `picsim --help`)",
         ),
     ] {
         let s = Scratch::new("cli_clap", &[("f.hex", hex.as_bytes())]);

@@ -319,7 +319,8 @@ impl<C: Chip> Bench<C> {
         if self.done() {
             return;
         }
-        let target = earliest(&self.devices, self.world.as_ref()).map_or(limit, |(d, _)| d.min(limit));
+        let target =
+            earliest(&self.devices, self.world.as_ref()).map_or(limit, |(d, _)| d.min(limit));
         let stop = self.chip.run_until(target);
         let mut edges = std::mem::take(&mut self.edges);
         edges.clear();

@@ -328,7 +328,9 @@ impl Board {
                 Some(i) if given[i].is_none() => {
                     given[i] = Some(t);
                     b.read_part(i, t, k)?;
-                    t.finish(&format!("the robot's {kind} takes the keys in peripherals/BOARD.md"))?;
+                    t.finish(&format!(
+                        "the robot's {kind} takes the keys in peripherals/BOARD.md"
+                    ))?;
                 }
                 _ => {
                     board_file::build_device(t, k, &env)?;
@@ -337,7 +339,10 @@ impl Board {
             }
         }
         top.finish(board_file::TOP_KEYS)?;
-        b.extras = extra_tables.iter().map(|(k, t)| (*k, (*t).clone())).collect();
+        b.extras = extra_tables
+            .iter()
+            .map(|(k, t)| (*k, (*t).clone()))
+            .collect();
         let devices = b.devices(&env);
         let mut from: Vec<Option<&Table>> = given.to_vec();
         from.extend(extra_tables.iter().map(|(_, t)| Some(*t)));
@@ -356,8 +361,12 @@ impl Board {
             g.footprint.width = r.num("width_mm", g.footprint.width, 1.0, 10_000.0)?;
             g.footprint.rear_overhang =
                 r.num("rear_overhang_mm", g.footprint.rear_overhang, 0.0, 10_000.0)?;
-            g.sensor_forward_mm =
-                r.num("sensor_forward_mm", g.sensor_forward_mm, -10_000.0, 10_000.0)?;
+            g.sensor_forward_mm = r.num(
+                "sensor_forward_mm",
+                g.sensor_forward_mm,
+                -10_000.0,
+                10_000.0,
+            )?;
             g.sensor_left_mm = r.num("sensor_left_mm", g.sensor_left_mm, -10_000.0, 10_000.0)?;
             r.finish("[robot] takes wheelbase_mm, length_mm, width_mm, rear_overhang_mm, sensor_forward_mm, sensor_left_mm")?;
         }
@@ -420,10 +429,26 @@ impl Board {
         let mut v: Vec<Box<dyn Device>> = vec![
             Box::new(Ranger::new(&n[0], w.sensor, &self.sensor, env, env.seed)),
             Box::new(ScanServo::new(&n[1], w.servo, &self.servo, cps)),
-            Box::new(StepperMotor::new(&n[2], w.drive, Load::Drive(self.drive.clone()), cps)),
-            Box::new(StepperMotor::new(&n[3], w.steer, Load::Steer(self.steer.clone()), cps)),
+            Box::new(StepperMotor::new(
+                &n[2],
+                w.drive,
+                Load::Drive(self.drive.clone()),
+                cps,
+            )),
+            Box::new(StepperMotor::new(
+                &n[3],
+                w.steer,
+                Load::Steer(self.steer.clone()),
+                cps,
+            )),
             Box::new(LcdModule::new(&n[4], w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
-            Box::new(Terminal::new(&n[5], Some(w.console_tx), w.console_rx, self.baud, cps)),
+            Box::new(Terminal::new(
+                &n[5],
+                Some(w.console_tx),
+                w.console_rx,
+                self.baud,
+                cps,
+            )),
         ];
         for (k, t) in &self.extras {
             // Checked when the board was parsed: building again cannot fail.
@@ -466,7 +491,6 @@ impl Board {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -505,8 +529,15 @@ mod tests {
             supply_v: 5.0,
             seed: 0,
         };
-        let names: Vec<String> = b.devices(&env).iter().map(|d| d.name().to_string()).collect();
-        assert_eq!(names, ["sensor", "servo", "drive", "steer", "lcd", "console", "led4"]);
+        let names: Vec<String> = b
+            .devices(&env)
+            .iter()
+            .map(|d| d.name().to_string())
+            .collect();
+        assert_eq!(
+            names,
+            ["sensor", "servo", "drive", "steer", "lcd", "console", "led4"]
+        );
     }
 
     #[test]
@@ -518,19 +549,32 @@ mod tests {
         );
         let e = Board::parse("x.toml", "[robot]\n\ncolour = 1\n").unwrap_err();
         assert!(
-            e.to_string().starts_with("x.toml:3: robot.colour: unknown key"),
+            e.to_string()
+                .starts_with("x.toml:3: robot.colour: unknown key"),
             "{e}"
         );
-        let e = Board::parse("x.toml", "[[device]]\ntype = \"servo\"\npin = \"RA0\"\n").unwrap_err();
+        let e =
+            Board::parse("x.toml", "[[device]]\ntype = \"servo\"\npin = \"RA0\"\n").unwrap_err();
         assert_eq!(
             e.to_string(),
             "x.toml:3: device[0].pin: RA0 is already wired to `sensor` (ir_ranger)"
         );
-        let e = Board::parse("x.toml", "[[device]]\ntype = \"stepper\"\nmotor = \"drive\"\na = \"RB0\"\n").unwrap_err();
+        let e = Board::parse(
+            "x.toml",
+            "[[device]]\ntype = \"stepper\"\nmotor = \"drive\"\na = \"RB0\"\n",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("device[0].b: missing"), "{e}");
         let e = Board::parse("x.toml", "[nope]\n").unwrap_err();
-        assert!(e.to_string().starts_with("x.toml:1: nope: unknown key"), "{e}");
-        let e = Board::parse("x.toml", "[[device]]\ntype = \"servo\"\npin = \"RC2\"\n\nmax_pulse_us = 400\n").unwrap_err();
+        assert!(
+            e.to_string().starts_with("x.toml:1: nope: unknown key"),
+            "{e}"
+        );
+        let e = Board::parse(
+            "x.toml",
+            "[[device]]\ntype = \"servo\"\npin = \"RC2\"\n\nmax_pulse_us = 400\n",
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "x.toml:5: device[0].max_pulse_us: min_pulse_us must be below max_pulse_us"

@@ -189,7 +189,12 @@ pub(crate) fn check_wiring(list: &[(&dyn Device, Option<&Table>)]) -> Result<(),
                 };
                 return Err(fail(
                     p.role,
-                    format!("{} is already {what} `{}` ({})", p.pin, od.name(), od.kind()),
+                    format!(
+                        "{} is already {what} `{}` ({})",
+                        p.pin,
+                        od.name(),
+                        od.kind()
+                    ),
                 ));
             }
         }
@@ -312,7 +317,10 @@ pin = "RB0"
         let ok = "[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"probe\"\npin = \"RB0\"\n[[device]]\ntype = \"pull\"\npin = \"RB0\"\n";
         assert_eq!(BoardSpec::parse("x", ok).unwrap().devices.len(), 3);
         let e = err("[[device]]\ntype = \"led\"\npin = \"RB0\"\n[[device]]\ntype = \"button\"\npin = \"RB0\"\n");
-        assert_eq!(e, "x.toml:6: device[1].pin: RB0 is already wired to `led1` (led)");
+        assert_eq!(
+            e,
+            "x.toml:6: device[1].pin: RB0 is already wired to `led1` (led)"
+        );
         let e = err("[[device]]\ntype = \"pull\"\npin = \"RC3\"\n[[device]]\ntype = \"pull\"\npin = \"RC3\"\nto = \"down\"\n");
         assert_eq!(
             e,

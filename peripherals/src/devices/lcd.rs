@@ -15,8 +15,8 @@
 
 use crate::board::BoardError;
 use crate::device::{Ctx, Device, DevicePin, PinUse};
-use crate::event::EventKind;
 use crate::devices::Env;
+use crate::event::EventKind;
 use crate::hd44780::{Lcd, LcdStrobe};
 use crate::toml_file::Table;
 use picsim_emulator::pins::{Pin, PinEdge};

@@ -80,7 +80,12 @@ pub fn params(t: &Table, defaults: &ServoParams) -> Result<ServoParams, BoardErr
 pub fn build(name: &str, t: &Table, env: &Env) -> Result<Box<dyn Device>, BoardError> {
     let pin = t.pin("pin")?;
     let p = params(t, &crate::Board::default().servo)?;
-    Ok(Box::new(ScanServo::new(name, pin, &p, env.cycles_per_second)))
+    Ok(Box::new(ScanServo::new(
+        name,
+        pin,
+        &p,
+        env.cycles_per_second,
+    )))
 }
 
 impl Device for ScanServo {

@@ -108,7 +108,10 @@ pub fn params(t: &Table, board: &Board) -> Result<([Pin; 4], Load), BoardError> 
     let coils = [t.pin("a")?, t.pin("b")?, t.pin("c")?, t.pin("d")?];
     for (i, p) in coils.iter().enumerate() {
         if coils[..i].contains(p) {
-            return Err(t.error(["a", "b", "c", "d"][i], format!("{p} is already a coil of this motor")));
+            return Err(t.error(
+                ["a", "b", "c", "d"][i],
+                format!("{p} is already a coil of this motor"),
+            ));
         }
     }
     let load = match t.choice("motor", &["drive", "steer"])? {
@@ -135,7 +138,12 @@ pub fn params(t: &Table, board: &Board) -> Result<([Pin; 4], Load), BoardError> 
 /// Board-file constructor.
 pub fn build(name: &str, t: &Table, env: &Env) -> Result<Box<dyn Device>, BoardError> {
     let (coils, load) = params(t, &Board::default())?;
-    Ok(Box::new(StepperMotor::new(name, coils, load, env.cycles_per_second)))
+    Ok(Box::new(StepperMotor::new(
+        name,
+        coils,
+        load,
+        env.cycles_per_second,
+    )))
 }
 
 impl Device for StepperMotor {

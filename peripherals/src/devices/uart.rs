@@ -18,8 +18,8 @@
 
 use crate::board::BoardError;
 use crate::device::{Ctx, Device, DevicePin, PinUse, SetValue};
-use crate::event::EventKind;
 use crate::devices::Env;
+use crate::event::EventKind;
 use crate::toml_file::Table;
 use crate::uart::{UartOutput, UartRx};
 use picsim_emulator::pins::{Pin, PinEdge};
