@@ -1,6 +1,6 @@
 //! The robot firmware (`firmware-asm/firmware/robot.asm`): building it with
-//! our assembler, a stub board to run it on the emulator, and the budget
-//! measurements.
+//! our assembler, the robot's board (without a maze) to run it on the
+//! emulator, and the budget measurements.
 //!
 //! - [`build_default`] assembles the committed sources and weights (embedded
 //!   with `include_str!`: no files, no network, no gputils); [`build`] does
@@ -8,9 +8,12 @@
 //!   ([`Built`]) carries the image with symbols, the single-file generated
 //!   `.asm` (the generated `ann.inc` inlined, assemblable by gpasm alone),
 //!   the listing, the memory report, HEX text and ELF bytes.
-//! - [`Bench`] is a minimal board: it decodes the servo pulses on RC2 into
-//!   an angle, applies a sensor voltage chosen by a function of that angle
-//!   to RA0, and records every PORTB change (the stepper coils).
+//! - [`RobotBench`] is the robot board's plug-in devices
+//!   (`picsim_peripherals`: scan servo, steppers, LCD, console) on the
+//!   board loop, with the IR ranger replaced by an [`AngleSensor`] (a
+//!   voltage chosen by a function of the servo's angle); the chip is an
+//!   [`ObservedMcu`] (an `Mcu` with an observer of every step). It also logs
+//!   the servo pulses and the coil levels.
 //! - [`measure`] runs the firmware on the emulator and measures the budget
 //!   figures; [`Budget::parse`] reads `budget/robot.budget`; [`check`]
 //!   compares the two, one [`Line`] per figure.
@@ -22,13 +25,20 @@
 //! assert!(built.hex.starts_with(':'));
 //! ```
 
+use std::any::Any;
 use std::fmt;
 use std::sync::Arc;
 
 use picsim_emulator::image::{Image, SymbolKind};
 use picsim_emulator::isa::{decode, Insn};
-use picsim_emulator::pins::{Pin, PinEdge, Port};
-use picsim_emulator::{Mcu, McuOptions, Observer, Step, StopReason};
+use picsim_emulator::pins::{Pin, PinEdge};
+use picsim_emulator::{Mcu, McuOptions, NoObserver, Observer, Step, StopReason};
+use picsim_peripherals::bench::Bench as PluginBench;
+use picsim_peripherals::devices::lcd::LcdModule;
+use picsim_peripherals::devices::servo::ScanServo;
+use picsim_peripherals::devices::stepper::{Load, StepperMotor};
+use picsim_peripherals::devices::uart::Terminal;
+use picsim_peripherals::{Board, Chip, ChipStop, Ctx, Device, DevicePin, PinUse};
 
 use crate::ann::{self, AnnError, CodegenOptions};
 use crate::asm::{self, AsmError, AsmOptions, HexFormat, MemoryReport, StackDepth};
@@ -42,7 +52,9 @@ pub const DEFAULT_BUDGET: &str = include_str!("../budget/robot.budget");
 /// The line of `robot.asm` replaced by the generated `ann.inc` text.
 pub const ANN_INCLUDE: &str = "#include \"ann.inc\"";
 
-/// Firmware cycles per second (20 MHz crystal, Fosc/4).
+/// Instruction cycles per second the firmware is written for (its delays
+/// and baud rate assume a 20 MHz crystal: Fosc/4). The bench runs at its
+/// board's clock, which for the built-in robot board is this one.
 pub const CYCLES_PER_S: u64 = 5_000_000;
 
 /// Options of [`build`].
@@ -133,277 +145,462 @@ pub fn build_default() -> Result<Built, FirmwareError> {
 }
 
 // ---------------------------------------------------------------------
-// The stub board
+// The robot board on the plug-in loop
 // ---------------------------------------------------------------------
 
-/// RA0/AN0: the IR ranger's output.
-pub const SENSOR_PIN: Pin = Pin {
-    port: Port::A,
-    bit: 0,
-};
-/// RC2/CCP1: the servo signal.
-pub const SERVO_PIN: Pin = Pin {
-    port: Port::C,
-    bit: 2,
-};
-
-/// Sensor voltage as a function of the servo angle in degrees (−90 = left).
+/// Sensor voltage as a function of the scan servo's horn angle in degrees
+/// (−90 = left, +90 = right).
 pub type SensorFn = Arc<dyn Fn(f64) -> f64 + Send + Sync>;
 
-/// LCD E (RE1); the data lines are RD4-RD7.
-pub const LCD_E: Pin = Pin {
-    port: Port::E,
-    bit: 1,
-};
-/// LCD RS.
-pub const LCD_RS: Pin = Pin {
-    port: Port::E,
-    bit: 0,
-};
-
-/// A small HD44780 (16 × 2, 4-bit, R/W low) for the bench: decodes the
-/// strobes and checks the busy times (10 ms after power-up, 1.52 ms for
-/// clear/home, 37 µs otherwise). Strobes while busy are lost and counted.
+/// An [`Mcu`] behind the board loop's [`Chip`] interface, with an observer
+/// of every step (the budget's profiler, a test's watcher; [`NoObserver`]
+/// costs nothing).
+///
+/// Stop reasons as in the CLI's `McuChip`: the cycle limit is
+/// [`ChipStop::Reached`], a watched pin's change [`ChipStop::PinChange`],
+/// SLEEP forever [`ChipStop::Halted`]. A breakpoint is a pause, not the end
+/// of the run: it returns early like a pin change (with no edges, or the
+/// ones that are due) and is kept for [`ObservedMcu::take_stop`], so the
+/// caller can clear it and go on.
 #[derive(Clone, Debug)]
-pub struct LcdStub {
-    busy_until: u64,
-    eight_bit: bool,
-    high: Option<u8>,
-    ddram: [u8; 0x80],
-    ac: u8,
-    /// Strobes lost because the controller was busy.
-    pub lost: u64,
-    /// Cycles of the lost strobes (the first 16).
-    pub lost_at: Vec<u64>,
-    /// Instructions and data bytes executed.
-    pub executed: u64,
+pub struct ObservedMcu<O = NoObserver> {
+    /// The chip.
+    pub mcu: Mcu,
+    /// Sees every step of the chip.
+    pub observer: O,
+    stop: Option<StopReason>,
 }
 
-impl Default for LcdStub {
-    fn default() -> Self {
-        LcdStub {
-            busy_until: 10 * CYCLES_PER_S / 1000,
-            eight_bit: true,
-            high: None,
-            ddram: [b' '; 0x80],
-            ac: 0,
-            lost: 0,
-            lost_at: Vec::new(),
-            executed: 0,
+impl<O: Observer> ObservedMcu<O> {
+    /// `mcu` watched by `observer`.
+    pub fn new(mcu: Mcu, observer: O) -> Self {
+        ObservedMcu {
+            mcu,
+            observer,
+            stop: None,
         }
+    }
+
+    /// The breakpoint or halt that ended the last `run_until`, once.
+    pub fn take_stop(&mut self) -> Option<StopReason> {
+        self.stop.take()
     }
 }
 
-impl LcdStub {
-    /// A falling edge of E at `cycle` with RS and D7..D4 = `nibble`.
-    pub fn strobe(&mut self, cycle: u64, rs: bool, nibble: u8) {
-        if cycle < self.busy_until {
-            self.lost += 1;
-            if self.lost_at.len() < 16 {
-                self.lost_at.push(cycle);
+impl<O: Observer> Chip for ObservedMcu<O> {
+    fn cycle(&self) -> u64 {
+        self.mcu.cycle()
+    }
+
+    fn run_until(&mut self, cycle: u64) -> ChipStop {
+        match self.mcu.run_until_with(cycle, &mut self.observer) {
+            StopReason::CycleLimit => ChipStop::Reached,
+            StopReason::PinChange => ChipStop::PinChange,
+            stop @ StopReason::Breakpoint(_) => {
+                self.stop = Some(stop);
+                ChipStop::PinChange
             }
-            return;
+            stop => {
+                self.stop = Some(stop);
+                ChipStop::Halted(stop.to_string())
+            }
         }
-        let byte = if self.eight_bit {
-            nibble << 4
-        } else if let Some(h) = self.high.take() {
-            h << 4 | nibble
-        } else {
-            self.high = Some(nibble);
-            return;
-        };
-        self.executed += 1;
-        let mut busy = 37 * CYCLES_PER_S / 1_000_000;
-        if rs {
-            self.ddram[usize::from(self.ac & 0x7F)] = byte;
-            self.ac = self.ac.wrapping_add(1) & 0x7F;
-        } else if byte & 0x80 != 0 {
-            self.ac = byte & 0x7F;
-        } else if byte & 0x20 != 0 {
-            self.eight_bit = byte & 0x10 != 0;
-        } else if byte == 0x01 {
-            self.ddram = [b' '; 0x80];
-            self.ac = 0;
-            busy = 1520 * CYCLES_PER_S / 1_000_000;
-        } else if byte & 0xFE == 0x02 {
-            self.ac = 0;
-            busy = 1520 * CYCLES_PER_S / 1_000_000;
-        }
-        self.busy_until = cycle + busy;
     }
 
-    /// The 16 visible characters of line 0 or 1 (no display shift).
-    pub fn line(&self, n: usize) -> String {
-        let base = if n == 0 { 0 } else { 0x40 };
-        self.ddram[base..base + 16]
+    fn watch_pins(&mut self, pins: &[Pin]) {
+        self.mcu.watch_pins(pins);
+        // The board drives an input (the sensor), so SLEEP can still end.
+        self.mcu.set_external_inputs(true);
+    }
+
+    fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
+        self.mcu.take_edges(out);
+    }
+
+    fn pin_driven(&self, pin: Pin) -> Option<bool> {
+        self.mcu.pin_driven(pin)
+    }
+
+    fn set_pin_level(&mut self, pin: Pin, level: Option<bool>) {
+        self.mcu.set_pin_level(pin, level);
+    }
+
+    fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
+        self.mcu.set_pin_voltage(pin, volts);
+    }
+
+    fn schedule_pin_level(&mut self, pin: Pin, level: Option<bool>, at: u64) {
+        self.mcu.schedule_pin_level(pin, level, at);
+    }
+
+    fn pin_level(&self, pin: Pin) -> bool {
+        self.mcu.pin_level(pin)
+    }
+}
+
+/// A range sensor whose output voltage is a function of the scan servo's
+/// horn angle: the robot's IR ranger reduced to "what it would read at
+/// this angle", for runs without a maze.
+///
+/// # Fidelity
+///
+/// | aspect | model |
+/// |---|---|
+/// | output | `f(angle)` volts, `angle` from the board's [`ScanServo`] (named `mount`) at the update's cycle; `f(0)` from the start |
+/// | updates | at each edge of the servo pin (after the servo has taken it: the sensor comes after the servo in the device list), then every millisecond while the horn moves and at its arrival; the voltage is applied only when it changes |
+/// | not modelled | the Sharp ranger's 38.3 ms measurement period, its start-up output, noise (see `picsim_peripherals::devices::ir_ranger` for those) |
+pub struct AngleSensor {
+    name: String,
+    pin: Pin,
+    servo_pin: Pin,
+    mount: String,
+    f: SensorFn,
+    tick: u64,
+    next: Option<u64>,
+    volts: Option<f64>,
+}
+
+impl fmt::Debug for AngleSensor {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("AngleSensor")
+            .field("name", &self.name)
+            .field("pin", &self.pin)
+            .field("mount", &self.mount)
+            .field("volts", &self.volts)
+            .finish_non_exhaustive()
+    }
+}
+
+impl AngleSensor {
+    /// A sensor on `pin` giving `f(angle)` for the angle of the servo
+    /// named `mount` on `servo_pin`.
+    pub fn new(name: &str, pin: Pin, mount: &str, servo_pin: Pin, f: SensorFn) -> AngleSensor {
+        AngleSensor {
+            name: name.to_string(),
+            pin,
+            servo_pin,
+            mount: mount.to_string(),
+            f,
+            tick: 1,
+            next: None,
+            volts: None,
+        }
+    }
+
+    /// The voltage applied now (`None` before the run starts).
+    pub fn volts(&self) -> Option<f64> {
+        self.volts
+    }
+
+    /// Apply `f` of the servo's angle now; keep updating while it moves.
+    fn update(&mut self, ctx: &mut Ctx<'_>) {
+        let now = ctx.now();
+        let (angle, arrival) = ctx
+            .other::<ScanServo>(Some(&self.mount))
+            .map_or((0.0, None), |s| {
+                (s.angle_at(now), s.model().next_deadline())
+            });
+        let v = (self.f)(angle);
+        if self.volts != Some(v) {
+            self.volts = Some(v);
+            ctx.set_voltage(self.pin, v);
+        }
+        self.next = arrival.map(|a| (now + self.tick).min(a.max(now)));
+    }
+}
+
+impl Device for AngleSensor {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "angle_sensor"
+    }
+    fn pins(&self) -> Vec<DevicePin> {
+        vec![
+            DevicePin {
+                pin: self.pin,
+                role: "pin",
+                usage: PinUse::Drive,
+            },
+            DevicePin {
+                pin: self.servo_pin,
+                role: "servo",
+                usage: PinUse::Listen,
+            },
+        ]
+    }
+    fn start(&mut self, ctx: &mut Ctx<'_>) {
+        self.tick = ctx.cycles(1e-3).max(1);
+        self.update(ctx);
+    }
+    fn edges(&mut self, ctx: &mut Ctx<'_>, _edges: &[PinEdge]) {
+        self.update(ctx);
+    }
+    fn deadline(&self) -> Option<u64> {
+        self.next
+    }
+    fn fire(&mut self, ctx: &mut Ctx<'_>) {
+        self.update(ctx);
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// The robot's board without its world, on the plug-in loop
+/// ([`picsim_peripherals::Bench`]): the parts of a [`Board`] (by default the
+/// built-in robot, `peripherals/boards/robot.toml`) with the IR ranger
+/// replaced by an [`AngleSensor`]. In list order:
+///
+/// * the scan servo ([`ScanServo`], the board's servo parameters);
+/// * the sensor ([`AngleSensor`]: `sensor(angle)` volts on the sensor pin);
+/// * the drive and steering steppers ([`StepperMotor`]: steps and lost
+///   steps in the event log; nothing moves without a maze);
+/// * the LCD ([`LcdModule`] on RS, E, D4–D7);
+/// * the console ([`Terminal`] listening to the chip's TX at the board's
+///   baud rate).
+///
+/// The clock is the board's (`clock_hz`; the chip runs at it). The bench
+/// also keeps two logic-analyser logs from the pins it watches: the servo
+/// signal's high pulses ([`RobotBench::pulses`]) and the coil levels of
+/// both steppers ([`RobotBench::coils`]).
+#[derive(Debug)]
+pub struct RobotBench<O: Observer = NoObserver> {
+    bench: PluginBench<ObservedMcu<O>>,
+    names: [String; 6],
+    servo_pin: Pin,
+    coil_pins: [Pin; 8],
+    rise: Option<u64>,
+    pulses: Vec<(u64, u64)>,
+    coils: Vec<(u64, u8)>,
+    coils_now: u8,
+    halt: Option<StopReason>,
+}
+
+impl RobotBench {
+    /// `image` on the built-in robot board with `sensor`.
+    pub fn new(image: &Image, sensor: SensorFn) -> RobotBench {
+        RobotBench::with_observer(image, sensor, NoObserver)
+    }
+}
+
+impl<O: Observer> RobotBench<O> {
+    /// [`RobotBench::new`] with `observer` seeing every step.
+    pub fn with_observer(image: &Image, sensor: SensorFn, observer: O) -> Self {
+        RobotBench::on_board(image, &Board::default(), sensor, observer)
+    }
+
+    /// `image` on `board` (its extra devices are not included) with
+    /// `sensor` and `observer`; the chip runs at the board's clock.
+    pub fn on_board(image: &Image, board: &Board, sensor: SensorFn, observer: O) -> Self {
+        let options = McuOptions {
+            clock_hz: board.clock_hz.round() as u32,
+            vdd: board.supply_v,
+        };
+        let chip = ObservedMcu::new(Mcu::new(image, options), observer);
+        let cps = board.cycles_per_second();
+        let w = &board.wiring;
+        let n = &board.names;
+        let devices: Vec<Box<dyn Device>> = vec![
+            Box::new(ScanServo::new(&n[1], w.servo, &board.servo, cps)),
+            Box::new(AngleSensor::new(&n[0], w.sensor, &n[1], w.servo, sensor)),
+            Box::new(StepperMotor::new(
+                &n[2],
+                w.drive,
+                Load::Drive(board.drive.clone()),
+                cps,
+            )),
+            Box::new(StepperMotor::new(
+                &n[3],
+                w.steer,
+                Load::Steer(board.steer.clone()),
+                cps,
+            )),
+            Box::new(LcdModule::new(&n[4], w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
+            Box::new(Terminal::new(
+                &n[5],
+                Some(w.console_tx),
+                w.console_rx,
+                board.baud,
+                cps,
+            )),
+        ];
+        let mut bench = PluginBench::new(chip, cps, devices);
+        let mut coil_pins = [w.servo; 8];
+        coil_pins[..4].copy_from_slice(&w.drive);
+        coil_pins[4..].copy_from_slice(&w.steer);
+        bench.watch(w.servo);
+        for p in coil_pins {
+            bench.watch(p);
+        }
+        let mut b = RobotBench {
+            bench,
+            names: n.clone(),
+            servo_pin: w.servo,
+            coil_pins,
+            rise: None,
+            pulses: Vec::new(),
+            coils: Vec::new(),
+            coils_now: 0,
+            halt: None,
+        };
+        b.collect();
+        b
+    }
+
+    /// The chip.
+    pub fn mcu(&self) -> &Mcu {
+        &self.bench.chip().mcu
+    }
+
+    /// The chip, mutably (breakpoints, pokes).
+    pub fn mcu_mut(&mut self) -> &mut Mcu {
+        &mut self.bench.chip_mut().mcu
+    }
+
+    /// The observer.
+    pub fn observer(&self) -> &O {
+        &self.bench.chip().observer
+    }
+
+    /// The observer, mutably.
+    pub fn observer_mut(&mut self) -> &mut O {
+        &mut self.bench.chip_mut().observer
+    }
+
+    /// The plug-in loop: devices, the event log.
+    pub fn bench(&self) -> &PluginBench<ObservedMcu<O>> {
+        &self.bench
+    }
+
+    /// The chip's cycle.
+    pub fn cycle(&self) -> u64 {
+        self.bench.cycle()
+    }
+
+    /// Instruction cycles per second (the board's clock / 4).
+    pub fn cycles_per_second(&self) -> f64 {
+        self.bench.cycles_per_second()
+    }
+
+    fn part<T: 'static>(&self, k: usize) -> &T {
+        self.bench
+            .device_as::<T>(&self.names[k])
+            .expect("the bench's own part")
+    }
+
+    /// The scan servo.
+    pub fn servo(&self) -> &ScanServo {
+        self.part(1)
+    }
+
+    /// The LCD.
+    pub fn lcd(&self) -> &LcdModule {
+        self.part(4)
+    }
+
+    /// The console.
+    pub fn console(&self) -> &Terminal {
+        self.part(5)
+    }
+
+    /// The servo signal's high pulses so far: (cycle of the falling edge,
+    /// width in cycles), every pulse (the servo itself ignores glitches).
+    pub fn pulses(&self) -> &[(u64, u64)] {
+        &self.pulses
+    }
+
+    /// The steppers' coil levels after each change: (cycle, byte) with the
+    /// drive motor's coils A–D in bits 0–3 and the steering motor's in
+    /// bits 4–7 (PORTB on the robot board).
+    pub fn coils(&self) -> &[(u64, u8)] {
+        &self.coils
+    }
+
+    /// Move the watched pins' edges into the logs.
+    fn collect(&mut self) {
+        for e in self.bench.take_watched_edges() {
+            if e.pin == self.servo_pin {
+                if e.level == Some(true) {
+                    self.rise = Some(e.cycle);
+                } else if let Some(r) = self.rise.take() {
+                    self.pulses.push((e.cycle, e.cycle - r));
+                }
+            }
+            let Some(k) = self.coil_pins.iter().position(|&p| p == e.pin) else {
+                continue;
+            };
+            let bit = 1u8 << k;
+            let v = if e.level == Some(true) {
+                self.coils_now | bit
+            } else {
+                self.coils_now & !bit
+            };
+            if v != self.coils_now {
+                self.coils_now = v;
+                match self.coils.last_mut() {
+                    Some(last) if last.0 == e.cycle => last.1 = v,
+                    _ => self.coils.push((e.cycle, v)),
+                }
+            }
+        }
+    }
+
+    /// Run the board to cycle `limit` (a two-cycle instruction may end one
+    /// cycle past it), or until the chip stops at its breakpoint
+    /// ([`StopReason::Breakpoint`]: clear it to go on) or halts for good
+    /// ([`StopReason::SleepForever`], returned again on every later call).
+    pub fn run_until(&mut self, limit: u64) -> StopReason {
+        loop {
+            if let Some(h) = self.halt {
+                return h;
+            }
+            if self.bench.cycle() >= limit {
+                return StopReason::CycleLimit;
+            }
+            self.bench.step(limit);
+            self.collect();
+            match self.bench.chip_mut().take_stop() {
+                Some(stop @ StopReason::Breakpoint(_)) => return stop,
+                Some(stop) => self.halt = Some(stop),
+                None => {}
+            }
+        }
+    }
+
+    /// What the console has received so far as text (bytes as Latin-1).
+    pub fn uart_text(&self) -> String {
+        self.console()
+            .received()
             .iter()
             .map(|&b| char::from(b))
             .collect()
     }
-}
 
-/// A minimal board: the servo is ideal (it is at the angle of the last
-/// complete pulse at once), the sensor voltage on RA0 is `sensor(angle)`,
-/// PORTB changes are logged, the LCD is decoded. Everything else floats.
-#[derive(Clone)]
-pub struct Bench {
-    /// The chip.
-    pub mcu: Mcu,
-    sensor: SensorFn,
-    rise: Option<u64>,
-    /// Servo angle of the last accepted pulse (0 before any).
-    pub servo_deg: f64,
-    /// Accepted servo pulses: (cycle of the falling edge, width in cycles).
-    pub pulses: Vec<(u64, u64)>,
-    /// PORTB output levels after each change: (cycle, RB7..RB0 as a byte).
-    pub portb: Vec<(u64, u8)>,
-    portb_now: u8,
-    /// The LCD.
-    pub lcd: LcdStub,
-    lcd_e: bool,
-}
-
-impl fmt::Debug for Bench {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Bench")
-            .field("cycle", &self.mcu.cycle())
-            .field("servo_deg", &self.servo_deg)
-            .field("pulses", &self.pulses.len())
-            .field("portb_changes", &self.portb.len())
-            .finish()
-    }
-}
-
-impl Bench {
-    /// A chip running `image` at 20 MHz on the stub board.
-    pub fn new(image: &Image, sensor: SensorFn) -> Bench {
-        let mut mcu = Mcu::new(image, McuOptions::default());
-        let mut pins = vec![SERVO_PIN, LCD_E];
-        for bit in 0..8 {
-            pins.push(Pin { port: Port::B, bit });
-        }
-        mcu.watch_pins(&pins);
-        let mut b = Bench {
-            mcu,
-            sensor,
-            rise: None,
-            servo_deg: 0.0,
-            pulses: Vec::new(),
-            portb: Vec::new(),
-            portb_now: 0,
-            lcd: LcdStub::default(),
-            lcd_e: false,
-        };
-        b.apply_sensor();
-        b
-    }
-
-    /// A bench whose sensor gives `volts` at every angle.
-    pub fn constant(image: &Image, volts: f64) -> Bench {
-        Bench::new(image, Arc::new(move |_| volts))
-    }
-
-    fn apply_sensor(&mut self) {
-        let v = (self.sensor)(self.servo_deg);
-        self.mcu.set_pin_voltage(SENSOR_PIN, v);
-    }
-
-    fn edges(&mut self) {
-        let mut edges: Vec<PinEdge> = Vec::new();
-        self.mcu.take_edges(&mut edges);
-        for e in edges {
-            if e.pin == SERVO_PIN {
-                match e.level {
-                    Some(true) => self.rise = Some(e.cycle),
-                    _ => {
-                        if let Some(r) = self.rise.take() {
-                            let width = e.cycle - r;
-                            // 300..3000 us accepted, clamped to 500..2500 us
-                            if (1500..=15000).contains(&width) {
-                                let us = (width as f64 / 5.0).clamp(500.0, 2500.0);
-                                self.servo_deg = (us - 1500.0) * 0.09;
-                                self.pulses.push((e.cycle, width));
-                                self.apply_sensor();
-                            }
-                        }
-                    }
-                }
-            } else if e.pin == LCD_E {
-                let high = e.level == Some(true);
-                if std::mem::replace(&mut self.lcd_e, high) && !high {
-                    let rs = self.mcu.pin_driven(LCD_RS) == Some(true);
-                    let mut nibble = 0;
-                    for bit in 0..4 {
-                        let p = Pin {
-                            port: Port::D,
-                            bit: 4 + bit,
-                        };
-                        if self.mcu.pin_driven(p) == Some(true) {
-                            nibble |= 1 << bit;
-                        }
-                    }
-                    self.lcd.strobe(e.cycle, rs, nibble);
-                }
-            } else if e.pin.port == Port::B {
-                let bit = 1u8 << e.pin.bit;
-                let v = if e.level == Some(true) {
-                    self.portb_now | bit
-                } else {
-                    self.portb_now & !bit
-                };
-                if v != self.portb_now {
-                    self.portb_now = v;
-                    match self.portb.last_mut() {
-                        Some(last) if last.0 == e.cycle => last.1 = v,
-                        _ => self.portb.push((e.cycle, v)),
-                    }
-                }
-            }
-        }
-    }
-
-    /// Run to cycle `limit` or the chip's breakpoint, serving the board.
-    pub fn run_until(&mut self, limit: u64) -> StopReason {
-        self.run_until_with(limit, &mut picsim_emulator::NoObserver)
-    }
-
-    /// [`Bench::run_until`] with an observer of every step.
-    pub fn run_until_with<O: Observer>(&mut self, limit: u64, obs: &mut O) -> StopReason {
-        loop {
-            let r = self.mcu.run_until_with(limit, obs);
-            self.edges();
-            if r != StopReason::PinChange {
-                return r;
-            }
-        }
-    }
-
-    /// The USART's output so far as text (bytes as Latin-1).
-    pub fn uart_text(&self) -> String {
-        self.mcu
-            .usart_tx_log()
-            .iter()
-            .map(|b| char::from(b.data as u8))
-            .collect()
-    }
-
-    /// Run until the console has printed `lines` complete lines (LF) or
-    /// `max_cycles` have passed; the lines printed.
+    /// Run until the console has received `lines` complete lines (LF),
+    /// `max_cycles` have passed, or the chip stops at its breakpoint or
+    /// halts; the lines received (with their `\r\n`).
     pub fn run_lines(&mut self, lines: usize, max_cycles: u64) -> Vec<String> {
-        const SLICE: u64 = 250_000; // 50 ms
-        let end = self.mcu.cycle() + max_cycles;
-        while self.mcu.cycle() < end {
+        let slice = (0.05 * self.cycles_per_second()).round().max(1.0) as u64;
+        let end = self.cycle() + max_cycles;
+        while self.cycle() < end && self.halt.is_none() {
             let n = self
-                .mcu
-                .usart_tx_log()
+                .console()
+                .received()
                 .iter()
-                .filter(|b| b.data == 0x0A)
+                .filter(|&&b| b == b'\n')
                 .count();
             if n >= lines {
                 break;
             }
-            let to = (self.mcu.cycle() + SLICE).min(end);
-            self.run_until(to);
+            let to = (self.cycle() + slice).min(end);
+            if let StopReason::Breakpoint(_) = self.run_until(to) {
+                break;
+            }
         }
         self.uart_text()
             .split_inclusive('\n')
@@ -624,14 +821,19 @@ pub fn measure(image: &Image) -> Result<Measurements, MeasureError> {
     measure_with(image, Arc::new(|_| 0.5))
 }
 
-/// Run the firmware on the [`Bench`] with `sensor` and measure:
+/// Run the firmware on the robot board ([`RobotBench`]) with `sensor` and
+/// measure:
 ///
 /// 1. from reset to the end of the first decision's move (the second entry
 ///    of `scan`; 20 simulated seconds when the decision is to stay): the
 ///    first scan's length, the worst interrupt handler, the highest stack
 ///    depth;
-/// 2. from a snapshot taken at the entry of `ann_forward`, each of the 32
-///    inputs in `ann_in`: the forward pass's length without interrupts.
+/// 2. from a snapshot of the chip taken at the entry of `ann_forward` (a
+///    second run from reset), each of the 32 inputs in `ann_in`: the
+///    forward pass's length without interrupts, over 100,000 cycles of the
+///    chip alone. The board only listens to the chip there, and the sensor
+///    voltage it applied stays in the chip, so the board is not needed
+///    (its devices cannot be copied).
 pub fn measure_with(image: &Image, sensor: SensorFn) -> Result<Measurements, MeasureError> {
     let scan = code_symbol(image, "scan")?;
     let ann_entry = code_symbol(image, "ann_forward")?;
@@ -642,23 +844,23 @@ pub fn measure_with(image: &Image, sensor: SensorFn) -> Result<Measurements, Mea
 
     // 1. one whole decision cycle with a profiler on `scan`: up to the next
     // scan, or to the limit when the decision was to stay (halt)
-    let limit = 20 * CYCLES_PER_S;
-    let mut bench = Bench::new(image, sensor.clone());
-    let mut prof = Profiler::new(scan);
+    let mut bench = RobotBench::with_observer(image, sensor.clone(), Profiler::new(scan));
+    let limit = (20.0 * bench.cycles_per_second()).round() as u64;
     let mut scans = 0;
-    bench.mcu.set_breakpoint(Some(scan));
-    while let StopReason::Breakpoint(_) = bench.run_until_with(limit, &mut prof) {
+    bench.mcu_mut().set_breakpoint(Some(scan));
+    while let StopReason::Breakpoint(_) = bench.run_until(limit) {
         scans += 1;
         if scans == 2 {
             break;
         }
         // step over the breakpoint: run one instruction without it
-        bench.mcu.set_breakpoint(None);
-        let c = bench.mcu.cycle();
-        bench.run_until_with(c + 1, &mut prof);
-        bench.mcu.set_breakpoint(Some(scan));
+        bench.mcu_mut().set_breakpoint(None);
+        let c = bench.cycle();
+        bench.run_until(c + 1);
+        bench.mcu_mut().set_breakpoint(Some(scan));
     }
-    bench.mcu.set_breakpoint(None);
+    bench.mcu_mut().set_breakpoint(None);
+    let prof = bench.observer();
     let scan_cycles = prof
         .calls
         .first()
@@ -666,23 +868,27 @@ pub fn measure_with(image: &Image, sensor: SensorFn) -> Result<Measurements, Mea
         .0;
 
     // 2. the forward pass for each input, from a snapshot at its entry
-    let mut snap = Bench::new(image, sensor);
-    snap.mcu.set_breakpoint(Some(ann_entry));
+    let mut snap = RobotBench::new(image, sensor);
+    snap.mcu_mut().set_breakpoint(Some(ann_entry));
     if snap.run_until(limit) != StopReason::Breakpoint(ann_entry) {
         return Err(MeasureError::NotReached("ann_forward"));
     }
-    snap.mcu.set_breakpoint(None);
+    let mut chip = snap.mcu().clone();
+    chip.set_breakpoint(None);
     let mut worst = 0;
     let mut best = u64::MAX;
     let mut stack_max = prof.stack_max;
     let mut isr_max = prof.isr_max;
+    let mut edges = Vec::new();
     for input in 0u8..32 {
-        let mut b = snap.clone();
-        b.mcu.poke(ann_in, input);
+        let mut mcu = chip.clone();
+        mcu.poke(ann_in, input);
         let mut p = Profiler::new(ann_entry);
-        let end = b.mcu.cycle() + 100_000;
-        while p.calls.is_empty() && b.mcu.cycle() < end {
-            b.run_until_with(end, &mut p);
+        let end = mcu.cycle() + 100_000;
+        // the board's pins are still watched: drop their edges
+        while mcu.run_until_with(end, &mut p) == StopReason::PinChange {
+            edges.clear();
+            mcu.take_edges(&mut edges);
         }
         let &(_, pure) = p
             .calls
@@ -888,6 +1094,53 @@ mod tests {
         assert_eq!((r.half_forward, r.half_backward), (4, 2));
         assert_eq!(r.min_interval, 10);
         assert_eq!(decode_stepper(&[(0, 0x5)]).invalid, 1);
+    }
+
+    #[test]
+    fn bench_runs_at_the_boards_clock() {
+        let image = build_default().unwrap().image;
+        let board = Board {
+            clock_hz: 8e6,
+            ..Board::default()
+        };
+        let b = RobotBench::on_board(&image, &board, Arc::new(|_| 0.5), NoObserver);
+        assert_eq!(b.cycles_per_second(), 2e6);
+        assert_eq!(b.mcu().cycles_per_second(), 2_000_000);
+    }
+
+    #[test]
+    fn sensor_follows_the_servo_horn() {
+        let image = build_default().unwrap().image;
+        let f = |deg: f64| 2.5 + deg / 100.0;
+        let mut b = RobotBench::new(&image, Arc::new(f));
+        let volts = |b: &RobotBench| {
+            b.bench()
+                .device_as::<AngleSensor>("sensor")
+                .unwrap()
+                .volts()
+        };
+        assert_eq!(volts(&b), Some(f(0.0)));
+        let step = (0.005 * b.cycles_per_second()) as u64;
+        let mut seen = Vec::new();
+        // the first scan: 0, -45, -90, 0, +45, +90 degrees
+        while b.cycle() < (1.3 * b.cycles_per_second()) as u64 {
+            let c = b.cycle();
+            b.run_until(c + step);
+            let servo = b.servo().model();
+            let v = volts(&b).unwrap();
+            if servo.next_deadline().is_none() {
+                // at rest: exactly the function of the target
+                assert_eq!(v, f(servo.target()), "at cycle {}", b.cycle());
+            }
+            if seen.last() != Some(&v) {
+                seen.push(v);
+            }
+        }
+        for deg in [-45.0, -90.0, 0.0, 45.0, 90.0] {
+            assert!(seen.contains(&f(deg)), "{deg}: {seen:?}");
+        }
+        // it moved through the angles between (1 ms updates at 600 deg/s)
+        assert!(seen.len() > 20, "{}", seen.len());
     }
 
     #[test]

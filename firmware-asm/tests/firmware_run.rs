@@ -1,6 +1,7 @@
-//! The committed firmware on the emulator with the stub board: decisions
-//! for all 32 input patterns (UART and LCD), the scan order and its waits,
-//! the moves, the halt, and the servo pulse train.
+//! The committed firmware on the emulator with the robot board (its
+//! plug-in devices, no maze): decisions for all 32 input patterns (UART and
+//! LCD), the scan order and its waits, the moves, the halt, and the servo
+//! pulse train.
 
 use std::sync::{Arc, OnceLock};
 
@@ -8,6 +9,7 @@ use picsim_emulator::image::Image;
 use picsim_emulator::StopReason;
 use picsim_firmware_asm::ann::{parse_weights, quantize, table41, Decision};
 use picsim_firmware_asm::firmware::*;
+use picsim_peripherals::devices::stepper::StepperMotor;
 
 /// 2.4 V (ADRESH 122, ≈ 9.5 cm: obstacle) and 0.5 V (ADRESH 25: far).
 const NEAR_V: f64 = 2.4;
@@ -24,7 +26,7 @@ fn adc8(v: f64) -> u8 {
     (((v / 5.0) * 1024.0).floor() as u16 >> 2) as u8
 }
 
-/// The stub sensor for a pattern: bit 4 (X1) at −90°, ..., bit 0 (X5) at +90°;
+/// The sensor for a pattern: bit 4 (X1) at −90°, ..., bit 0 (X5) at +90°;
 /// far at any other angle.
 fn sensor_for(pattern: u8) -> SensorFn {
     Arc::new(move |deg: f64| {
@@ -59,7 +61,6 @@ struct Outcome {
     lines: Vec<String>,
     lcd: [String; 2],
     lcd_lost: u64,
-    lcd_executed: u64,
 }
 
 /// Every pattern once, from reset to its first UART line (two threads).
@@ -67,16 +68,15 @@ fn outcomes() -> &'static Vec<Outcome> {
     static O: OnceLock<Vec<Outcome>> = OnceLock::new();
     O.get_or_init(|| {
         let run = |p: u8| {
-            let mut b = Bench::new(image(), sensor_for(p));
+            let mut b = RobotBench::new(image(), sensor_for(p));
             let lines = b.run_lines(1, 5 * CYCLES_PER_S);
             // let the report's LCD writes finish too
-            let c = b.mcu.cycle();
+            let c = b.cycle();
             b.run_until(c + 20 * MS);
             Outcome {
                 lines,
-                lcd: [b.lcd.line(0), b.lcd.line(1)],
-                lcd_lost: b.lcd.lost,
-                lcd_executed: b.lcd.executed,
+                lcd: b.lcd().visible(),
+                lcd_lost: b.lcd().lost(),
             }
         };
         std::thread::scope(|s| {
@@ -150,7 +150,6 @@ fn lcd_shows_bits_decision_and_readings() {
         let l1 = format!("{} ", readings.join(" ")) + " ";
         assert_eq!(o.lcd, [l0, l1], "pattern {}", bits(p));
         assert_eq!(o.lcd_lost, 0, "no strobe while busy");
-        assert!(o.lcd_executed > 30);
     }
 }
 
@@ -172,20 +171,16 @@ impl picsim_emulator::Observer for GoWatch {
 
 #[test]
 fn scan_order_and_waits() {
-    let mut b = Bench::new(image(), sensor_for(0b10001));
-    let mut go = GoWatch::default();
+    let mut b = RobotBench::with_observer(image(), sensor_for(0b10001), GoWatch::default());
     let end = 3 * CYCLES_PER_S;
-    while b.mcu.cycle() < end {
-        b.run_until_with(end, &mut go);
-        if !b.uart_text().is_empty() {
-            break;
-        }
-    }
+    b.run_until(end);
     assert_eq!(b.uart_text(), "10001 S\r\n");
+    let go = b.observer();
     // servo angles of the pulse train, consecutive repeats merged
+    let cycles_per_us = b.cycles_per_second() / 1e6;
     let mut angles: Vec<(u64, i32)> = Vec::new();
-    for &(fall, width) in &b.pulses {
-        let deg = ((width as f64 / 5.0 - 1500.0) * 0.09).round() as i32;
+    for &(fall, width) in b.pulses() {
+        let deg = ((width as f64 / cycles_per_us - 1500.0) * 0.09).round() as i32;
         if angles.last().map(|a| a.1) != Some(deg) {
             angles.push((fall, deg));
         }
@@ -210,7 +205,7 @@ fn scan_order_and_waits() {
     // the first reading is more than a sensor period after power-up
     assert!(go.0[0] > 48 * MS);
     // one pulse per 20 ms frame (the fall moves by a width change)
-    for w in b.pulses.windows(2) {
+    for w in b.pulses().windows(2) {
         let d = w[1].0 - w[0].0;
         assert!((17 * MS..=23 * MS).contains(&d), "{d}");
     }
@@ -243,16 +238,16 @@ fn step_runs(log: &[(u64, u8)]) -> Vec<(u8, i64)> {
     runs
 }
 
-/// Run a pattern to its first line, then `after` more; the PORTB log from
-/// the line on, and the bench.
-fn run_move(pattern: u8, after: u64) -> (Bench, Vec<(u64, u8)>) {
-    let mut b = Bench::new(image(), sensor_for(pattern));
+/// Run a pattern to its first line, then `after` more; the coil log
+/// (PORTB) from the line on, and the bench.
+fn run_move(pattern: u8, after: u64) -> (RobotBench, Vec<(u64, u8)>) {
+    let mut b = RobotBench::new(image(), sensor_for(pattern));
     b.run_lines(1, 5 * CYCLES_PER_S);
     // from the start bit of the line's first byte: the move starts after the
     // report (the last bytes are still being shifted out then)
-    let t = b.mcu.usart_tx_log()[0].cycle;
+    let t = b.mcu().usart_tx_log()[0].cycle;
     b.run_until(t + after);
-    let log = b.portb.iter().copied().filter(|&(c, _)| c >= t).collect();
+    let log = b.coils().iter().copied().filter(|&(c, _)| c >= t).collect();
     (b, log)
 }
 
@@ -264,31 +259,45 @@ fn min_step_interval(log: &[(u64, u8)]) -> u64 {
         .min(decode_stepper(&hi).min_interval)
 }
 
+/// The board's stepper models: (drive, steering) net half-steps, after
+/// checking that neither lost a step or saw an invalid pattern.
+fn rotors(b: &RobotBench) -> (i64, i64) {
+    let pos = |name: &str| {
+        let m = b.bench().device_as::<StepperMotor>(name).unwrap();
+        assert_eq!((m.rotor().lost(), m.rotor().invalid()), (0, 0), "{name}");
+        m.rotor().position()
+    };
+    (pos("drive"), pos("steer"))
+}
+
 #[test]
 fn straight_is_1400_drive_steps() {
     let (b, log) = run_move(0b10001, 4 * CYCLES_PER_S);
     assert_eq!(step_runs(&log), [(0, 1400)]);
+    assert_eq!(rotors(&b), (2800, 0));
     // 2.5 ms per step (400 steps/s), under the motor's 500 steps/s
     let min = min_step_interval(&log);
     assert!((12_500..12_700).contains(&min), "{min}");
     // released after the move; the next scan has started (servo at -45)
     assert_eq!(log.last().unwrap().1, 0);
-    assert_eq!(b.portb.last().unwrap().1, 0);
-    assert!(b.pulses.iter().any(|&(c, w)| c > log[0].0 && w == 5000));
+    assert_eq!(b.coils().last().unwrap().1, 0);
+    assert!(b.pulses().iter().any(|&(c, w)| c > log[0].0 && w == 5000));
 }
 
 #[test]
 fn left_turn_steers_drives_and_steers_back() {
-    let (_, log) = run_move(0b01111, 9 * CYCLES_PER_S / 2);
+    let (b, log) = run_move(0b01111, 9 * CYCLES_PER_S / 2);
     assert_eq!(step_runs(&log), [(1, -341), (0, 835), (1, 341)]);
+    assert_eq!(rotors(&b), (1670, 0));
     assert!(min_step_interval(&log) >= 12_500);
     assert_eq!(log.last().unwrap().1, 0, "both motors released");
 }
 
 #[test]
 fn right_turn_mirrors_the_left() {
-    let (_, log) = run_move(0b11110, 9 * CYCLES_PER_S / 2);
+    let (b, log) = run_move(0b11110, 9 * CYCLES_PER_S / 2);
     assert_eq!(step_runs(&log), [(1, 341), (0, 835), (1, -341)]);
+    assert_eq!(rotors(&b), (1670, 0));
     assert_eq!(log.last().unwrap().1, 0);
 }
 
@@ -296,17 +305,17 @@ fn right_turn_mirrors_the_left() {
 fn no_movement_halts_with_motors_off() {
     let (mut b, log) = run_move(0b11111, 0);
     assert!(log.iter().all(|&(_, v)| v == 0));
-    let t = b.mcu.cycle();
+    let t = b.cycle();
     b.run_until(t + 2 * CYCLES_PER_S);
     assert_eq!(b.uart_text(), "11111 X\r\n", "no further scan");
     assert!(
-        b.portb.iter().all(|&(_, v)| v == 0),
+        b.coils().iter().all(|&(_, v)| v == 0),
         "steppers never energised"
     );
     let halt = image().symbol("halt_loop").unwrap().value as u16;
-    assert_eq!(b.mcu.pc(), halt);
+    assert_eq!(b.mcu().pc(), halt);
     // the servo keeps its 0 deg pulses
-    let late: Vec<_> = b.pulses.iter().filter(|&&(c, _)| c > t).collect();
+    let late: Vec<_> = b.pulses().iter().filter(|&&(c, _)| c > t).collect();
     assert_eq!(late.len(), 100);
     assert!(late.iter().all(|&&(_, w)| w == 7500));
 }
@@ -315,22 +324,22 @@ fn no_movement_halts_with_motors_off() {
 fn servo_pulse_train_survives_ccpr1_at_zero() {
     // Stop in the ISR at the end of a pulse and move CCPR1 so that the
     // next rise would be scheduled at 0000h.
-    let mut b = Bench::new(image(), sensor_for(0));
+    let mut b = RobotBench::new(image(), sensor_for(0));
     b.run_until(30 * MS);
     let fell = image().symbol("isr_fell").unwrap().value as u16;
-    b.mcu.set_breakpoint(Some(fell));
+    b.mcu_mut().set_breakpoint(Some(fell));
     assert_eq!(b.run_until(CYCLES_PER_S), StopReason::Breakpoint(fell));
-    b.mcu.set_breakpoint(None);
+    b.mcu_mut().set_breakpoint(None);
     let low_0deg: u32 = 50_000 - 3 * 1250;
     let x = (0x1_0000 - low_0deg) as u16;
-    b.mcu.poke(0x15, x as u8); // CCPR1L
-    b.mcu.poke(0x16, (x >> 8) as u8); // CCPR1H
-    let n = b.pulses.len();
-    let t = b.mcu.cycle();
+    b.mcu_mut().poke(0x15, x as u8); // CCPR1L
+    b.mcu_mut().poke(0x16, (x >> 8) as u8); // CCPR1H
+    let n = b.pulses().len();
+    let t = b.cycle();
     b.run_until(t + 100);
-    assert_eq!((b.mcu.peek(0x16), b.mcu.peek(0x15)), (0x00, 0x01));
+    assert_eq!((b.mcu().peek(0x16), b.mcu().peek(0x15)), (0x00, 0x01));
     b.run_until(t + 80 * MS);
-    assert!(b.pulses.len() >= n + 2, "pulses continue");
+    assert!(b.pulses().len() >= n + 2, "pulses continue");
 }
 
 /// W, STATUS and PCLATH at each interrupt and after its RETFIE.
@@ -362,12 +371,9 @@ impl picsim_emulator::Observer for ContextWatch {
 #[test]
 fn isr_restores_w_status_pclath() {
     // through power-up, a scan, the ANN, the report and part of the move
-    let mut b = Bench::new(image(), sensor_for(0b01111));
-    let mut w = ContextWatch::default();
-    let end = 8 * CYCLES_PER_S;
-    while b.mcu.cycle() < end {
-        b.run_until_with(end, &mut w);
-    }
+    let mut b = RobotBench::with_observer(image(), sensor_for(0b01111), ContextWatch::default());
+    b.run_until(8 * CYCLES_PER_S);
+    let w = b.observer();
     assert!(w.checked > 700, "{}", w.checked);
     assert!(
         w.mismatches.is_empty(),
