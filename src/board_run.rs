@@ -63,6 +63,8 @@ pub struct BoardOutputs {
     pub trace: Option<String>,
     /// VCD destination.
     pub vcd: Option<String>,
+    /// Registers in the VCD: (name, address).
+    pub vcd_regs: Vec<(String, u16)>,
 }
 
 /// Every I/O pin of the 40-pin package, for the VCD (named by the pin).
@@ -96,6 +98,7 @@ pub fn run(
     let mut uart_sink = open(&opts.uart)?;
     let mut probes = Probes::default();
     probes.signals = vcd_sink.is_some();
+    probes.regs = out.vcd_regs.iter().map(|r| r.1).collect();
     let insn = open(&opts.trace_insn)?;
     if let Some((spec, sink)) = insn {
         let mut t = InsnTracer::new(sink, opts.trace_regs.clone()).window(opts.from, opts.to);
@@ -211,6 +214,7 @@ pub fn run(
                 _ => None,
             })
             .collect();
+        let reg_names: Vec<String> = out.vcd_regs.iter().map(|r| r.0.clone()).collect();
         let v = vcd_out::VcdInput {
             sensor: &[],
             adc: &adc,
@@ -220,6 +224,8 @@ pub fn run(
             edges: &chip.edges,
             signals: &probes.sig_changes,
             samples: &[],
+            regs: &reg_names,
+            reg_changes: &probes.reg_changes,
             end: chip.cycle(),
         };
         vcd_out::write(&mut sink, &v).map_err(|e| CliError::write(&spec, e))?;

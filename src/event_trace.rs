@@ -209,6 +209,12 @@ pub struct Probes {
     pub records: Vec<(u64, ChipRecord)>,
     /// Internal-signal changes: (cycle, bit 0 = GO/DONE, bit 1 = T0IF).
     pub sig_changes: Vec<(u64, u8)>,
+    /// Registers sampled after every step for the VCD (data addresses).
+    pub regs: Vec<u16>,
+    last_regs: Vec<Option<u8>>,
+    /// Their changes: (cycle, index in `regs`, value); the first sample of
+    /// each is its value at the start.
+    pub reg_changes: Vec<(u64, usize, u8)>,
 }
 
 impl Probes {
@@ -229,6 +235,7 @@ impl Probes {
     fn needed(&self, from: u64, to: u64) -> bool {
         self.calls_on()
             || self.signals
+            || !self.regs.is_empty()
             || self
                 .insn
                 .as_ref()
@@ -263,6 +270,21 @@ impl Observer for Probes {
                         let n = self.routines[*i].name.clone();
                         self.records.push((cycle, ChipRecord::Call(n, d)));
                     }
+                }
+            }
+        }
+        if !self.regs.is_empty() {
+            let c = match step {
+                Step::Insn { cycle, .. }
+                | Step::Interrupt { cycle, .. }
+                | Step::Sleep { cycle, .. } => cycle,
+            };
+            self.last_regs.resize(self.regs.len(), None);
+            for (k, &a) in self.regs.iter().enumerate() {
+                let v = mcu.peek(a);
+                if self.last_regs[k] != Some(v) {
+                    self.last_regs[k] = Some(v);
+                    self.reg_changes.push((c, k, v));
                 }
             }
         }

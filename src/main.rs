@@ -199,6 +199,10 @@ struct RunArgs {
     /// runs, every I/O pin and internal signals.
     #[arg(long, value_name = "FILE|-")]
     vcd: Option<String>,
+    /// Registers shown in the VCD as 8-bit signals: addresses, SFR names
+    /// or data symbols, comma-separated.
+    #[arg(long, value_name = "REG,...")]
+    vcd_regs: Option<String>,
     /// Maze runs: write an SVG plot of the run.
     #[arg(long, value_name = "FILE|-")]
     svg: Option<String>,
@@ -434,6 +438,7 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
             stop_at.push((s.to_string(), bare::parse_stop(&image, s)?));
         }
     }
+    let regs = vcd_regs(&a, &image)?;
     let opts = bare::BareRun {
         program: fw
             .file_name()
@@ -458,6 +463,7 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
     };
     let outputs = board_run::BoardOutputs {
         trace: a.trace,
+        vcd_regs: regs,
         vcd: a.vcd,
     };
     match board {
@@ -590,6 +596,7 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
         .transpose()?;
     let clock_hz = a.clock.is_some().then_some(clock);
     let (trace_regs, from, to) = insn_trace_window(&a, &image)?;
+    let regs = vcd_regs(&a, &image)?;
     let outputs = world::Outputs {
         trace: a.trace,
         trace_calls: a
@@ -606,6 +613,7 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
         trace_regs,
         from,
         to,
+        vcd_regs: regs,
         vcd: a.vcd,
         svg: a.svg,
         summary_to_stderr: !on_stdout.is_empty(),
@@ -625,6 +633,22 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
 }
 
 /// `--trace-regs`, `--from` and `--to` of the instruction trace.
+/// `--vcd-regs`: (name as written, address); it needs `--vcd`.
+fn vcd_regs(
+    a: &RunArgs,
+    image: &picsim_emulator::image::Image,
+) -> Result<Vec<(String, u16)>, CliError> {
+    let Some(text) = &a.vcd_regs else {
+        return Ok(Vec::new());
+    };
+    if a.vcd.is_none() {
+        return Err(CliError::Usage("run: --vcd-regs needs --vcd".into()));
+    }
+    let addrs = bare::parse_regs(text, image)?;
+    let names = text.split(',').map(str::trim).filter(|t| !t.is_empty());
+    Ok(names.map(String::from).zip(addrs).collect())
+}
+
 fn insn_trace_window(
     a: &RunArgs,
     image: &picsim_emulator::image::Image,

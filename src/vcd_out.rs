@@ -56,6 +56,11 @@ pub struct VcdInput<'a> {
     pub sensor: &'a [(u64, f64)],
     /// Completed A/D conversions: (cycle, 10-bit result).
     pub adc: &'a [(u64, u16)],
+    /// Registers shown as 8-bit vectors (their names) and their changes:
+    /// (cycle, index, value).
+    pub regs: &'a [String],
+    /// See `regs`.
+    pub reg_changes: &'a [(u64, usize, u8)],
     /// Last cycle of the run.
     pub end: u64,
 }
@@ -83,6 +88,20 @@ pub fn timescale(clock_hz: f64) -> (u32, TimescaleUnit, u64) {
 }
 
 /// A 10-bit value, most significant bit first.
+/// A register's value as an 8-bit vector, MSB first.
+fn byte_bits(x: u8) -> Vec<Value> {
+    (0..8)
+        .rev()
+        .map(|k| {
+            if x >> k & 1 != 0 {
+                Value::V1
+            } else {
+                Value::V0
+            }
+        })
+        .collect()
+}
+
 fn bits(r: u16) -> Vec<Value> {
     (0..10)
         .rev()
@@ -111,6 +130,7 @@ enum Change {
     World(usize),
     Sensor(f64),
     Adc(u16),
+    Reg(usize, u8),
 }
 
 /// Write the VCD to `out`.
@@ -149,6 +169,10 @@ pub fn write<W: Write>(out: &mut W, v: &VcdInput) -> io::Result<()> {
     let h = real(&mut w, "robot_heading_deg")?;
     let sensor_v = real(&mut w, "sensor_v")?;
     let adc = w.add_wire(10, "adc_result")?;
+    let mut reg_ids = Vec::new();
+    for r in v.regs {
+        reg_ids.push(w.add_wire(8, r)?);
+    }
     w.upscope()?;
     w.enddefinitions()?;
 
@@ -169,6 +193,11 @@ pub fn write<W: Write>(out: &mut W, v: &VcdInput) -> io::Result<()> {
     );
     changes.extend(v.sensor.iter().map(|&(c, x)| (c, Change::Sensor(x))));
     changes.extend(v.adc.iter().map(|&(c, r)| (c, Change::Adc(r))));
+    changes.extend(
+        v.reg_changes
+            .iter()
+            .map(|&(c, k, x)| (c, Change::Reg(k, x))),
+    );
     changes.sort_by_key(|c| c.0);
 
     w.timestamp(0)?;
@@ -194,6 +223,9 @@ pub fn write<W: Write>(out: &mut W, v: &VcdInput) -> io::Result<()> {
     w.change_real(h, p0.heading_deg())?;
     w.change_real(sensor_v, 0.0)?;
     w.change_vector(adc, bits(0))?;
+    for id in &reg_ids {
+        w.change_vector(*id, byte_bits(0))?;
+    }
     w.end()?;
     let mut now = 0u64;
     let mut sig = 0u8;
@@ -243,6 +275,10 @@ pub fn write<W: Write>(out: &mut W, v: &VcdInput) -> io::Result<()> {
             Change::Adc(r) => {
                 stamp(&mut w)?;
                 w.change_vector(adc, bits(r))?;
+            }
+            Change::Reg(k, x) => {
+                stamp(&mut w)?;
+                w.change_vector(reg_ids[k], byte_bits(x))?;
             }
             Change::World(i) => {
                 let s = v.samples[i];

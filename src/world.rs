@@ -38,6 +38,8 @@ pub struct Outputs {
     pub to: u64,
     /// VCD destination.
     pub vcd: Option<String>,
+    /// Registers in the VCD: (name, address).
+    pub vcd_regs: Vec<(String, u16)>,
     /// SVG destination.
     pub svg: Option<String>,
     /// An output is on stdout: the summary goes to stderr.
@@ -178,6 +180,7 @@ pub fn run(w: &WorldRun) -> Result<ExitCode, CliError> {
     let mut probes = Probes::default();
     probes.set_routines(routines(w.image, &o.trace_calls)?);
     probes.signals = o.vcd.is_some();
+    probes.regs = o.vcd_regs.iter().map(|r| r.1).collect();
     // Open every output before the run: a bad path fails at once, and
     // nothing is visible until it is complete.
     let mut trace_sink = open(&o.trace)?;
@@ -307,6 +310,7 @@ pub fn run(w: &WorldRun) -> Result<ExitCode, CliError> {
                 _ => None,
             })
             .collect();
+        let reg_names: Vec<String> = o.vcd_regs.iter().map(|r| r.0.clone()).collect();
         let v = vcd_out::VcdInput {
             sensor: &sensor,
             adc: &adc,
@@ -316,6 +320,8 @@ pub fn run(w: &WorldRun) -> Result<ExitCode, CliError> {
             edges: &chip.edges,
             signals: &probes.sig_changes,
             samples: &samples,
+            regs: &reg_names,
+            reg_changes: &probes.reg_changes,
             end: chip.mcu().cycle(),
         };
         vcd_out::write(&mut sink, &v).map_err(|e| CliError::write(&spec, e))?;

@@ -231,3 +231,52 @@ fn bad_boards_are_one_line_errors_naming_file_line_and_key() {
         "picsim: error: --board: 'lab-bench' is neither a file nor a built-in board (bare, robot)",
     );
 }
+
+#[test]
+fn the_vcd_shows_named_registers() {
+    let s = Scratch::new("board-vcd-regs", &[("b.toml", LED_BOARD.as_bytes())]);
+    firmware(&s, TOGGLE);
+    let (code, _, err) = picsim_out(
+        &s.dir,
+        &[
+            "run",
+            "fw.hex",
+            "--board",
+            "b.toml",
+            "--cycles",
+            "5000",
+            "--vcd",
+            "w.vcd",
+            "--vcd-regs",
+            "PORTB,0x70",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let vcd = std::fs::read_to_string(s.path("w.vcd")).unwrap();
+    let id = |name: &str| {
+        vcd.lines()
+            .find(|l| l.starts_with("$var wire 8 ") && l.ends_with(&format!(" {name} $end")))
+            .and_then(|l| l.split_whitespace().nth(3))
+            .map(str::to_string)
+            .unwrap_or_else(|| panic!("no {name} in {vcd}"))
+    };
+    let portb = id("PORTB");
+    // RB0 toggles: PORTB goes to 1 and back to 0.
+    assert!(
+        vcd.lines()
+            .any(|l| l == format!("b1 {portb}") || l == format!("b00000001 {portb}")),
+        "{vcd}"
+    );
+    let counter = id("0x70");
+    assert!(
+        vcd.lines()
+            .any(|l| l.ends_with(&format!(" {counter}")) && l.starts_with("b1111")),
+        "the loop counter starts at 248: {vcd}"
+    );
+    check(
+        "vcd-regs-alone",
+        &[("fw.hex", &std::fs::read(s.path("fw.hex")).unwrap())],
+        &["run", "fw.hex", "--vcd-regs", "PORTB"],
+        "picsim: error: run: --vcd-regs needs --vcd",
+    );
+}
