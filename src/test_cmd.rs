@@ -534,14 +534,20 @@ fn execute_on(p: &Prepared, board: BoardSpec, mcu: Mcu) -> Outcome {
 /// for it and a closure that runs the scenario once on that chip and a
 /// fresh board (parsing and the chip's construction outside the closure,
 /// so only the run is timed), returning (cycles run, passed).
-pub(crate) fn bench_case(path: &Path) -> Result<(Mcu, impl FnOnce(Mcu) -> (u64, bool)), CliError> {
+pub(crate) fn bench_case(path: &Path) -> Result<(Mcu, BenchRun), CliError> {
     let (p, board) = prepare(path, None)?;
     let mcu = Mcu::new(&p.image, chip_options(&p));
-    Ok((mcu, move |mcu| {
-        let o = execute_on(&p, board, mcu);
-        (o.cycle, o.failure.is_none())
-    }))
+    Ok((
+        mcu,
+        Box::new(move |mcu| {
+            let o = execute_on(&p, board, mcu);
+            (o.cycle, o.failure.is_none())
+        }),
+    ))
 }
+
+/// One timed scenario run of `picsim bench`: (cycles run, passed).
+pub(crate) type BenchRun = Box<dyn FnOnce(Mcu) -> (u64, bool)>;
 
 /// [`execute`], with a panic turned into an outcome.
 fn execute_caught(p: &Prepared, board: BoardSpec) -> Outcome {
