@@ -177,21 +177,7 @@ pub fn run(
         sink.commit().map_err(|e| CliError::write(&spec, e))?;
     }
     if let Some((spec, mut sink)) = trace_sink.take() {
-        let warnings: Vec<(u64, ChipRecord)> = chip
-            .inner
-            .0
-            .warnings()
-            .iter()
-            .map(|x| {
-                let (c, t) = event_trace::warning_line(x);
-                (c, ChipRecord::Warn(t))
-            })
-            .collect();
-        let records = event_trace::merge_records(vec![
-            chip.adc.clone(),
-            warnings,
-            std::mem::take(&mut probes.records),
-        ]);
+        let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
             firmware: opts.program.clone(),
             firmware_hash: event_trace::image_hash(image),

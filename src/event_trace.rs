@@ -305,6 +305,26 @@ impl Observer for Probes {
     }
 }
 
+/// The chip's records of a traced run, merged by cycle: its A/D
+/// conversions, its warnings and what the observers found (taken out of
+/// `probes`).
+pub fn chip_records(chip: &TraceChip, probes: &mut Probes) -> Vec<(u64, ChipRecord)> {
+    let warnings: Vec<(u64, ChipRecord)> = chip
+        .mcu()
+        .warnings()
+        .iter()
+        .map(|x| {
+            let (c, t) = warning_line(x);
+            (c, ChipRecord::Warn(t))
+        })
+        .collect();
+    merge_records(vec![
+        chip.adc.clone(),
+        warnings,
+        std::mem::take(&mut probes.records),
+    ])
+}
+
 /// The chip of a traced maze run.
 #[derive(Debug)]
 pub struct TraceChip {

@@ -36,8 +36,8 @@ use picsim_emulator::{Mcu, McuOptions, NoObserver, Observer, Step, StopReason};
 use picsim_peripherals::bench::Bench as PluginBench;
 use picsim_peripherals::devices::lcd::LcdModule;
 use picsim_peripherals::devices::servo::ScanServo;
-use picsim_peripherals::devices::stepper::{Load, StepperMotor};
 use picsim_peripherals::devices::uart::Terminal;
+use picsim_peripherals::devices::Env;
 use picsim_peripherals::{Board, Chip, ChipStop, Ctx, Device, DevicePin, PinUse};
 
 use crate::ann::{self, AnnError, CodegenOptions};
@@ -405,30 +405,17 @@ impl<O: Observer> RobotBench<O> {
         let cps = board.cycles_per_second();
         let w = &board.wiring;
         let n = &board.names;
-        let devices: Vec<Box<dyn Device>> = vec![
-            Box::new(ScanServo::new(&n[1], w.servo, &board.servo, cps)),
-            Box::new(AngleSensor::new(&n[0], w.sensor, &n[1], w.servo, sensor)),
-            Box::new(StepperMotor::new(
-                &n[2],
-                w.drive,
-                Load::Drive(board.drive.clone()),
-                cps,
-            )),
-            Box::new(StepperMotor::new(
-                &n[3],
-                w.steer,
-                Load::Steer(board.steer.clone()),
-                cps,
-            )),
-            Box::new(LcdModule::new(&n[4], w.lcd_rs, w.lcd_e, w.lcd_data, cps)),
-            Box::new(Terminal::new(
-                &n[5],
-                Some(w.console_tx),
-                w.console_rx,
-                board.baud,
-                cps,
-            )),
-        ];
+        // The robot board's parts, with the sensor replaced by one that
+        // reads `sensor(angle)`, in the order servo, sensor, drive, steer,
+        // lcd, console.
+        let env = Env {
+            cycles_per_second: cps,
+            supply_v: board.supply_v,
+            seed: 0,
+        };
+        let mut devices = board.devices(&env);
+        devices[0] = Box::new(AngleSensor::new(&n[0], w.sensor, &n[1], w.servo, sensor));
+        devices.swap(0, 1);
         let mut bench = PluginBench::new(chip, cps, devices);
         let mut coil_pins = [w.servo; 8];
         coil_pins[..4].copy_from_slice(&w.drive);

@@ -27,7 +27,7 @@
 //!
 //! Errors ([`BoardError`]) name the file, the line and the key.
 
-use crate::board_file::{self, MAX_BOARD_BYTES};
+use crate::board_file;
 use crate::device::Device;
 use crate::devices::ir_ranger::{self, Ranger};
 use crate::devices::lcd::LcdModule;
@@ -284,16 +284,7 @@ impl Board {
 
     /// Read and parse a board file.
     pub fn load(path: &Path) -> Result<Board, BoardError> {
-        let file = path.display().to_string();
-        let io = |m: String| BoardError::Io {
-            file: file.clone(),
-            message: m,
-        };
-        let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
-        if meta.len() > MAX_BOARD_BYTES {
-            return Err(io(format!("larger than {MAX_BOARD_BYTES} bytes")));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+        let (file, text) = board_file::read(path)?;
         Board::parse(&file, &text)
     }
 

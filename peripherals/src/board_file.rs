@@ -69,16 +69,7 @@ impl BoardSpec {
 
     /// Read and parse a board file.
     pub fn load(path: &Path) -> Result<BoardSpec, BoardError> {
-        let file = path.display().to_string();
-        let io = |m: String| BoardError::Io {
-            file: file.clone(),
-            message: m,
-        };
-        let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
-        if meta.len() > MAX_BOARD_BYTES {
-            return Err(io(format!("larger than {MAX_BOARD_BYTES} bytes")));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+        let (file, text) = read(path)?;
         BoardSpec::parse(&file, &text)
     }
 
@@ -118,6 +109,21 @@ impl BoardSpec {
             devices,
         })
     }
+}
+
+/// A board file's name and text, at most [`MAX_BOARD_BYTES`].
+pub(crate) fn read(path: &Path) -> Result<(String, String), BoardError> {
+    let file = path.display().to_string();
+    let io = |m: String| BoardError::Io {
+        file: file.clone(),
+        message: m,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+    if meta.len() > MAX_BOARD_BYTES {
+        return Err(io(format!("larger than {MAX_BOARD_BYTES} bytes")));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+    Ok((file, text))
 }
 
 /// What a board file's top level takes, for the unknown-key error.
