@@ -33,6 +33,10 @@ impl Chip for McuChip {
         self.0.set_external_inputs(true);
     }
 
+    fn unwatch_pins(&mut self, pins: &[Pin]) {
+        self.0.unwatch_pins(pins);
+    }
+
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         self.0.take_edges(out);
     }

@@ -419,6 +419,10 @@ impl Chip for TraceChip {
         self.inner.watch_pins(pins);
     }
 
+    fn unwatch_pins(&mut self, pins: &[Pin]) {
+        self.inner.unwatch_pins(pins);
+    }
+
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         let n = out.len();
         self.inner.take_edges(out);

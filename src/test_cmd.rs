@@ -392,6 +392,7 @@ impl Runner {
                 self.bench.watch(pin);
                 let (limit, is_timeout) = self.limit(within.as_ref());
                 let end = self.wait(limit, |b| b.chip().0.pin_level(pin) == level);
+                self.bench.unwatch(pin);
                 let want = u8::from(level);
                 let is = self.pin_level(pin);
                 let note = self.level_note(pin);

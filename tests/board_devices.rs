@@ -443,3 +443,33 @@ fn a_pull_up_makes_the_open_drain_ra4_read_high_when_released() {
     }
     assert_eq!(r, [(0x10, 0), (0, 0)]);
 }
+
+#[test]
+fn watched_pins_keep_their_edges_until_unwatched() {
+    // RB1 toggles every few cycles; no device listens to it.
+    let prog = "    org 0
+    bsf STATUS, RP0
+    clrf TRISB
+    bcf STATUS, RP0
+loop:
+    movlw 0x02
+    xorwf PORTB, F
+    goto loop";
+    let mut b = bench(prog, "");
+    let rb1 = picsim_emulator::pins::Pin::parse("RB1").unwrap();
+    b.watch(rb1);
+    b.run_until(200);
+    let seen = b.take_watched_edges();
+    assert!(seen.len() > 30, "{}", seen.len());
+    assert!(seen.iter().all(|e| e.pin == rb1));
+    // The first edge is CLRF TRISB making RB1 an output (low), then one
+    // every 4 cycles (movlw, xorwf, goto).
+    assert_eq!((seen[0].cycle, seen[0].level), (1, Some(false)));
+    assert!(
+        seen[1..].windows(2).all(|w| w[1].cycle - w[0].cycle == 4),
+        "{seen:?}"
+    );
+    b.unwatch(rb1);
+    b.run_until(400);
+    assert!(b.take_watched_edges().is_empty());
+}

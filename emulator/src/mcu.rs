@@ -512,6 +512,13 @@ impl Mcu {
         }
     }
 
+    /// Stop reporting these pins' changes (undo [`Mcu::watch_pins`]).
+    pub fn unwatch_pins(&mut self, pins: &[Pin]) {
+        for p in pins {
+            self.watch_mask &= !(1u64 << p.index());
+        }
+    }
+
     /// Move the edges recorded so far into `out` (in cycle order).
     pub fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         out.append(&mut self.edges);

@@ -61,6 +61,7 @@ struct Outcome {
     lines: Vec<String>,
     lcd: [String; 2],
     lcd_lost: u64,
+    lcd_executed: u64,
 }
 
 /// Every pattern once, from reset to its first UART line (two threads).
@@ -77,6 +78,7 @@ fn outcomes() -> &'static Vec<Outcome> {
                 lines,
                 lcd: b.lcd().visible(),
                 lcd_lost: b.lcd().lost(),
+                lcd_executed: b.lcd().executed(),
             }
         };
         std::thread::scope(|s| {
@@ -150,6 +152,8 @@ fn lcd_shows_bits_decision_and_readings() {
         let l1 = format!("{} ", readings.join(" ")) + " ";
         assert_eq!(o.lcd, [l0, l1], "pattern {}", bits(p));
         assert_eq!(o.lcd_lost, 0, "no strobe while busy");
+        // Init, clear, two addresses and 32 characters at least.
+        assert!(o.lcd_executed > 30, "{} LCD instructions", o.lcd_executed);
     }
 }
 

@@ -290,6 +290,19 @@ impl<C: Chip> Bench<C> {
         }
     }
 
+    /// Stop keeping `pin`'s edges; the chip stops watching it unless a
+    /// device listens to it.
+    pub fn unwatch(&mut self, pin: Pin) {
+        let bit = 1u64 << pin.index();
+        if self.watched & bit != 0 {
+            self.watched &= !bit;
+            self.watched_edges.retain(|e| e.pin != pin);
+            if self.listens.iter().all(|m| m & bit == 0) {
+                self.chip.unwatch_pins(&[pin]);
+            }
+        }
+    }
+
     /// The edges on watched pins since the last call, in cycle order.
     pub fn take_watched_edges(&mut self) -> Vec<PinEdge> {
         std::mem::take(&mut self.watched_edges)

@@ -51,6 +51,12 @@ pub trait Chip {
     /// Pins whose changes must stop `run_until` and be reported as edges.
     /// The simulation calls it once, before the first `run_until`.
     fn watch_pins(&mut self, pins: &[Pin]);
+    /// Stop watching `pins` (their changes no longer stop `run_until`).
+    /// The default keeps watching them, which costs stops but changes no
+    /// result.
+    fn unwatch_pins(&mut self, pins: &[Pin]) {
+        let _ = pins;
+    }
     /// Move the pending edges (oldest first) into `out`.
     fn take_edges(&mut self, out: &mut Vec<PinEdge>);
     /// `Some(level)` while the chip drives `pin` as an output, else `None`.
@@ -86,6 +92,9 @@ impl<T: Chip + ?Sized> Chip for Box<T> {
     }
     fn watch_pins(&mut self, pins: &[Pin]) {
         (**self).watch_pins(pins)
+    }
+    fn unwatch_pins(&mut self, pins: &[Pin]) {
+        (**self).unwatch_pins(pins)
     }
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         (**self).take_edges(out)

@@ -62,6 +62,11 @@ impl LcdModule {
     pub fn lost(&self) -> u64 {
         self.lcd.lost()
     }
+
+    /// Instructions and data writes executed.
+    pub fn executed(&self) -> u64 {
+        self.lcd.executed()
+    }
 }
 
 /// Board-file constructor.
