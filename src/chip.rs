@@ -37,6 +37,10 @@ impl Chip for McuChip {
         self.0.unwatch_pins(pins);
     }
 
+    fn watch_pins_delayed(&mut self, pins: &[Pin], delay: u64) {
+        self.0.watch_pins_delayed(pins, delay);
+    }
+
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         self.0.take_edges(out);
     }

@@ -423,6 +423,10 @@ impl Chip for TraceChip {
         self.inner.unwatch_pins(pins);
     }
 
+    fn watch_pins_delayed(&mut self, pins: &[Pin], delay: u64) {
+        self.inner.watch_pins_delayed(pins, delay);
+    }
+
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         let n = out.len();
         self.inner.take_edges(out);

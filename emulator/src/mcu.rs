@@ -248,6 +248,11 @@ pub struct Mcu {
     pub(crate) p: Peripherals,
     pub(crate) edges: Vec<PinEdge>,
     pub(crate) watch_mask: u64,
+    /// Pins watched with a delay (`watch_pins_delayed`), and the delay.
+    pub(crate) lazy_mask: u64,
+    pub(crate) lazy_delay: [u64; 40],
+    /// When a delayed watch stops the chip (`u64::MAX`: none pending).
+    pub(crate) lazy_stop: u64,
     pub(crate) warnings: Vec<Warning>,
     pub(crate) stack_overflows: u64,
     /// The board can still change input pins (so SLEEP may end by a pin).
@@ -318,6 +323,9 @@ impl Mcu {
             p: Peripherals::default(),
             edges: Vec::new(),
             watch_mask: 0,
+            lazy_mask: 0,
+            lazy_delay: [0; 40],
+            lazy_stop: u64::MAX,
             warnings: Vec::new(),
             stack_overflows: 0,
             external_inputs: false,
@@ -512,16 +520,34 @@ impl Mcu {
         }
     }
 
-    /// Stop reporting these pins' changes (undo [`Mcu::watch_pins`]).
+    /// Stop reporting these pins' changes (undo [`Mcu::watch_pins`] and
+    /// [`Mcu::watch_pins_delayed`]).
     pub fn unwatch_pins(&mut self, pins: &[Pin]) {
         for p in pins {
             self.watch_mask &= !(1u64 << p.index());
+            self.lazy_mask &= !(1u64 << p.index());
         }
     }
 
-    /// Move the edges recorded so far into `out` (in cycle order).
+    /// Report changes of these pins as [`PinEdge`]s like
+    /// [`Mcu::watch_pins`], but stop [`Mcu::run_until`] with
+    /// [`StopReason::PinChange`] only `delay` cycles after the first edge
+    /// not yet taken (a board part that only needs to see its edges by
+    /// then: a UART receiver decoding a frame). It replaces an ordinary
+    /// watch of the same pins; a later [`Mcu::watch_pins`] wins again.
+    pub fn watch_pins_delayed(&mut self, pins: &[Pin], delay: u64) {
+        for p in pins {
+            self.watch_mask &= !(1u64 << p.index());
+            self.lazy_mask |= 1u64 << p.index();
+            self.lazy_delay[p.index()] = delay;
+        }
+    }
+
+    /// Move the edges recorded so far into `out` (in cycle order); a
+    /// pending delayed stop is no longer needed.
     pub fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         out.append(&mut self.edges);
+        self.lazy_stop = u64::MAX;
     }
 
     /// Declare whether something outside can still change input pins; when
@@ -571,8 +597,9 @@ impl Mcu {
     #[cold]
     fn slow_path<O: Observer>(&mut self, obs: &mut O) -> Option<StopReason> {
         self.service_due_events();
-        if self.pin_stop {
+        if self.pin_stop || self.cycle >= self.lazy_stop {
             self.pin_stop = false;
+            self.lazy_stop = u64::MAX;
             self.recompute_next_event();
             return Some(StopReason::PinChange);
         }
@@ -662,6 +689,7 @@ impl Mcu {
         for &d in &self.deadlines {
             n = n.min(d);
         }
+        n = n.min(self.lazy_stop);
         if self.pin_stop {
             n = self.cycle;
         }
@@ -881,10 +909,18 @@ impl Mcu {
 
     /// Record a level change of pin outputs for the board.
     pub(crate) fn push_edge(&mut self, edge: PinEdge) {
-        if self.watch_mask & (1u64 << edge.pin.index()) != 0 {
+        let bit = 1u64 << edge.pin.index();
+        if self.watch_mask & bit != 0 {
             self.edges.push(edge);
             self.pin_stop = true;
             self.next_event = self.cycle;
+        } else if self.lazy_mask & bit != 0 {
+            self.edges.push(edge);
+            let at = edge.cycle + self.lazy_delay[edge.pin.index()];
+            if at < self.lazy_stop {
+                self.lazy_stop = at;
+                self.next_event = self.next_event.min(at);
+            }
         }
     }
 

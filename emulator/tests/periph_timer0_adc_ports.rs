@@ -272,3 +272,44 @@ fn scheduled_drives_of_one_cycle_apply_in_call_order_and_past_ones_at_once() {
     run_to(&mut m, 61);
     assert!(m.pin_level(ra4), "the later call wins");
 }
+
+#[test]
+fn a_delayed_watch_stops_the_chip_that_many_cycles_after_the_first_edge() {
+    use picsim_emulator::isa::Insn;
+    // RB1 toggles every 4 cycles from cycle 1 (CLRF TRISB at 0); watched
+    // with a delay of 10: the first stop is at 1 + 10 with every edge up
+    // to then, in order, and an ordinary watch would stop at 1.
+    let prog = [
+        Insn::Bsf { f: 0x03, b: 5 },
+        Insn::Clrf { f: 0x06 },
+        Insn::Bcf { f: 0x03, b: 5 },
+        Insn::Movlw { k: 0x02 },
+        Insn::Xorwf {
+            f: 0x06,
+            d: picsim_emulator::isa::Dest::F,
+        },
+        Insn::Goto { k: 3 },
+    ];
+    let rb1 = Pin::new(Port::B, 1).unwrap();
+    let mut m = chip(&prog, CFG_HS_NOWDT);
+    m.watch_pins(&[rb1]);
+    m.watch_pins_delayed(&[rb1], 10);
+    assert_eq!(m.run_until(1000), picsim_emulator::StopReason::PinChange);
+    let mut edges = Vec::new();
+    m.take_edges(&mut edges);
+    assert_eq!(edges[0].cycle, 1);
+    assert!(
+        m.cycle() >= 11 && m.cycle() <= 12,
+        "stopped at {}",
+        m.cycle()
+    );
+    assert!(edges.len() >= 3, "{edges:?}");
+    assert!(edges.iter().all(|e| e.cycle <= m.cycle()));
+    let mut eager = chip(&prog, CFG_HS_NOWDT);
+    eager.watch_pins(&[rb1]);
+    assert_eq!(
+        eager.run_until(1000),
+        picsim_emulator::StopReason::PinChange
+    );
+    assert!(eager.cycle() <= 2, "{}", eager.cycle());
+}

@@ -90,6 +90,9 @@ impl<C: Chip> Bench<C> {
         let mut pulls = [None; 40];
         let mut listens = Vec::with_capacity(devices.len());
         let mut all = Vec::new();
+        // Pins some device needs at once, and the others' delays.
+        let mut eager = 0u64;
+        let mut delay = [u64::MAX; 40];
         for d in &devices {
             let mut pins = Vec::new();
             for p in d.pins() {
@@ -99,12 +102,21 @@ impl<C: Chip> Bench<C> {
                     PinUse::Drive => {}
                 }
             }
+            for p in &pins {
+                match d.edge_delay() {
+                    None => eager |= 1 << p.index(),
+                    Some(n) => delay[p.index()] = delay[p.index()].min(n),
+                }
+            }
             listens.push(mask(&pins));
             all.extend(pins);
         }
         all.sort_by_key(|p| p.index());
         all.dedup();
         chip.watch_pins(&all);
+        for p in all.iter().filter(|p| eager & 1 << p.index() == 0) {
+            chip.watch_pins_delayed(&[*p], delay[p.index()]);
+        }
         let names = devices.iter().map(|d| d.name().to_string()).collect();
         let mut bench = Bench {
             chip,

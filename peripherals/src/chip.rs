@@ -51,6 +51,14 @@ pub trait Chip {
     /// Pins whose changes must stop `run_until` and be reported as edges.
     /// The simulation calls it once, before the first `run_until`.
     fn watch_pins(&mut self, pins: &[Pin]);
+    /// Let `run_until` stop for changes of these already watched pins
+    /// only `delay` cycles after the first edge not yet taken (the loop
+    /// calls it after `watch_pins`, for pins only patient devices listen
+    /// to). The default keeps stopping at each edge, which costs stops but
+    /// changes no result.
+    fn watch_pins_delayed(&mut self, pins: &[Pin], delay: u64) {
+        let _ = (pins, delay);
+    }
     /// Stop watching `pins` (their changes no longer stop `run_until`).
     /// The default keeps watching them, which costs stops but changes no
     /// result.
@@ -95,6 +103,9 @@ impl<T: Chip + ?Sized> Chip for Box<T> {
     }
     fn unwatch_pins(&mut self, pins: &[Pin]) {
         (**self).unwatch_pins(pins)
+    }
+    fn watch_pins_delayed(&mut self, pins: &[Pin], delay: u64) {
+        (**self).watch_pins_delayed(pins, delay)
     }
     fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
         (**self).take_edges(out)

@@ -229,6 +229,14 @@ pub trait Device: fmt::Debug + Send {
     fn kind(&self) -> &'static str;
     /// The pins it connects, in a fixed order.
     fn pins(&self) -> Vec<DevicePin>;
+    /// `Some(n)`: the device only records what its listened pins do and
+    /// reacts at its own deadlines, so its edges may reach it up to `n`
+    /// cycles after the first of them (the chip need not stop at each
+    /// edge; the loop still delivers them in cycle order, interleaved with
+    /// every deadline). `None` (the default): at once.
+    fn edge_delay(&self) -> Option<u64> {
+        None
+    }
     /// Called once before the first instruction: initial drives.
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         let _ = ctx;

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | receiving | the waveform of the `rx` pin decoded by [`crate::uart::UartRx`] (mid-bit sampling at the terminal's own baud rate, framing errors counted); a baud mismatch gives wrong bytes or framing errors as on a real terminal |
 //! | sending | each byte is a frame of start bit, 8 data bits LSB first, stop bit; bit `i` of a frame starting at cycle `s` begins at `s + round(i·Fcy/baud)`; frames follow each other back to back; the line idles high from the start of the run |
-//! | delivery | a frame's edges are queued in the chip when it is sent, so each lands at its exact cycle and the chip does not stop for them |
+//! | delivery | a frame's edges are queued in the chip when it is sent, so each lands at its exact cycle and the chip does not stop for them; the chip's edges on `rx` reach the decoder at the latest at the frame's stop-bit sample, in cycle order (the chip does not stop at each) |
 //! | text | received bytes are kept whole; lines for the event trace (`uart "…"`, followed by the robot's pose on a maze run) and the summary end at `\n`, `\r` is dropped; framing errors are recorded (`uart-framing-error`) |
 //! | not modelled | parity, 9-bit frames, flow control, break |
 //!
@@ -158,6 +158,12 @@ impl Device for Terminal {
             });
         }
         v
+    }
+    /// A frame's edges are only decoded: they may come as late as its stop
+    /// bit's sample (9.5 bits after the start edge), when the text it
+    /// completes is due.
+    fn edge_delay(&self) -> Option<u64> {
+        Some((9.5 * self.bit_cycles).round() as u64)
     }
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         if let Some(pin) = self.tx {
