@@ -47,6 +47,17 @@ pub struct DevicePin {
     pub usage: PinUse,
 }
 
+impl DevicePin {
+    /// The pin list of a one-pin device (its board key is `pin`).
+    pub fn single(pin: Pin, usage: PinUse) -> Vec<DevicePin> {
+        vec![DevicePin {
+            pin,
+            role: "pin",
+            usage,
+        }]
+    }
+}
+
 /// What a device can do while the loop calls it: read the time and the
 /// levels the chip drives, drive pins and voltages, record events, read
 /// the other devices, and (on a robot board) move the robot in its world

@@ -142,11 +142,7 @@ impl Device for Analog {
         "analog"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Drive,
-        }]
+        DevicePin::single(self.pin, PinUse::Drive)
     }
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         self.start = ctx.now();

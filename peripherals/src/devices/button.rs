@@ -133,11 +133,7 @@ impl Device for Button {
         "button"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Drive,
-        }]
+        DevicePin::single(self.pin, PinUse::Drive)
     }
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         let l = self.level(false);

@@ -129,11 +129,7 @@ impl Device for Clock {
         "clock"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Drive,
-        }]
+        DevicePin::single(self.pin, PinUse::Drive)
     }
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         ctx.drive(self.pin, Some(self.idle_high));

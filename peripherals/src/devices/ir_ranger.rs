@@ -90,11 +90,7 @@ impl Device for Ranger {
         "ir_ranger"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Drive,
-        }]
+        DevicePin::single(self.pin, PinUse::Drive)
     }
     fn start(&mut self, ctx: &mut Ctx<'_>) {
         let v = self.sensor.output();

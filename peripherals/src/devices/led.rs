@@ -76,11 +76,7 @@ impl Device for Led {
         "led"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Listen,
-        }]
+        DevicePin::single(self.pin, PinUse::Listen)
     }
     fn edges(&mut self, ctx: &mut Ctx<'_>, edges: &[PinEdge]) {
         let Some(e) = edges.iter().rev().find(|e| e.pin == self.pin) else {

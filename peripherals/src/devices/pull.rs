@@ -43,11 +43,7 @@ impl Device for Pull {
         "pull"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Pull(self.up),
-        }]
+        DevicePin::single(self.pin, PinUse::Pull(self.up))
     }
     fn as_any(&self) -> &dyn Any {
         self

@@ -96,11 +96,7 @@ impl Device for ScanServo {
         "servo"
     }
     fn pins(&self) -> Vec<DevicePin> {
-        vec![DevicePin {
-            pin: self.pin,
-            role: "pin",
-            usage: PinUse::Listen,
-        }]
+        DevicePin::single(self.pin, PinUse::Listen)
     }
     fn edges(&mut self, ctx: &mut Ctx<'_>, edges: &[PinEdge]) {
         for e in edges.iter().filter(|e| e.pin == self.pin) {
