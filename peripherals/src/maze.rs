@@ -121,207 +121,18 @@ impl Maze {
 
     /// Parse maze text; `name` labels errors.
     pub fn parse(name: &str, text: &str) -> Result<Maze, MazeError> {
-        let err = |line: usize, col: usize, message: String| MazeError {
-            name: name.to_string(),
-            line,
-            col,
-            message,
+        let mut p = Parser {
+            name,
+            size: None,
+            start: None,
+            goal: None,
+            walls: Vec::new(),
+            expect: None,
         };
-        let mut size: Option<(f64, f64, usize, usize)> = None;
-        let mut start: Option<(Pose, usize, usize)> = None;
-        let mut goal: Option<(Vec2, Vec2, usize, usize)> = None;
-        let mut walls = Vec::new();
-        let mut expect: Option<(bool, usize, usize)> = None;
-        let mut stop_rect: Option<(Vec2, Vec2)> = None;
         for (i, raw) in text.lines().enumerate() {
-            let ln = i + 1;
-            let body = raw.split('#').next().unwrap_or("");
-            // Tokens with their 1-based columns.
-            let mut toks: Vec<(usize, &str)> = Vec::new();
-            let mut pos = 0;
-            for t in body.split_whitespace() {
-                let at = body[pos..].find(t).map(|o| o + pos).unwrap_or(pos);
-                pos = at + t.len();
-                toks.push((at + 1, t));
-            }
-            let Some(&(kcol, kw)) = toks.first() else {
-                continue;
-            };
-            // `expect goal` / `expect stop X1 Y1 X2 Y2`: a word, then numbers.
-            let mut first_num = 1;
-            if kw == "expect" {
-                if expect.is_some() {
-                    return Err(err(ln, kcol, "second `expect`".into()));
-                }
-                let Some(&(wc, what)) = toks.get(1) else {
-                    return Err(err(
-                        ln,
-                        body.trim_end().len() + 1,
-                        "`expect` takes `goal` or `stop X1 Y1 X2 Y2`".into(),
-                    ));
-                };
-                if what != "goal" && what != "stop" {
-                    return Err(err(
-                        ln,
-                        wc,
-                        format!("`{what}` is not an outcome (goal, stop)"),
-                    ));
-                }
-                expect = Some((what == "goal", ln, wc));
-                first_num = 2;
-            }
-            let mut nums = Vec::new();
-            for &(c, t) in &toks[first_num..] {
-                let v: f64 = t
-                    .parse()
-                    .map_err(|_| err(ln, c, format!("`{t}` is not a number")))?;
-                if !v.is_finite() {
-                    return Err(err(ln, c, format!("`{t}` is not a finite number")));
-                }
-                nums.push(v);
-            }
-            let need = |n: usize| -> Result<(), MazeError> {
-                if nums.len() != n {
-                    let c = toks
-                        .get(n + first_num)
-                        .map(|t| t.0)
-                        .unwrap_or(body.trim_end().len() + 1);
-                    return Err(err(
-                        ln,
-                        c,
-                        format!("`{kw}` takes {n} numbers, got {}", nums.len()),
-                    ));
-                }
-                Ok(())
-            };
-            let dup = |seen: bool| {
-                if seen {
-                    Err(err(ln, kcol, format!("second `{kw}`")))
-                } else {
-                    Ok(())
-                }
-            };
-            match kw {
-                "size" => {
-                    need(2)?;
-                    dup(size.is_some())?;
-                    if nums[0] <= 0.0 || nums[1] <= 0.0 {
-                        return Err(err(ln, toks[1].0, "size must be positive".into()));
-                    }
-                    size = Some((nums[0], nums[1], ln, kcol));
-                }
-                "start" => {
-                    need(3)?;
-                    dup(start.is_some())?;
-                    start = Some((Pose::new_deg(nums[0], nums[1], nums[2]), ln, toks[1].0));
-                }
-                "goal" => {
-                    need(4)?;
-                    dup(goal.is_some())?;
-                    let a = Vec2::new(nums[0].min(nums[2]), nums[1].min(nums[3]));
-                    let b = Vec2::new(nums[0].max(nums[2]), nums[1].max(nums[3]));
-                    goal = Some((a, b, ln, toks[1].0));
-                }
-                "expect" => {
-                    let goal_kind = expect.is_some_and(|e| e.0);
-                    if goal_kind {
-                        need(0)?;
-                    } else {
-                        need(4)?;
-                        stop_rect = Some((
-                            Vec2::new(nums[0].min(nums[2]), nums[1].min(nums[3])),
-                            Vec2::new(nums[0].max(nums[2]), nums[1].max(nums[3])),
-                        ));
-                    }
-                }
-                "wall" => {
-                    need(4)?;
-                    walls.push(Segment::new(nums[0], nums[1], nums[2], nums[3]));
-                }
-                "box" => {
-                    need(4)?;
-                    let (x1, y1, x2, y2) = (nums[0], nums[1], nums[2], nums[3]);
-                    walls.push(Segment::new(x1, y1, x2, y1));
-                    walls.push(Segment::new(x2, y1, x2, y2));
-                    walls.push(Segment::new(x2, y2, x1, y2));
-                    walls.push(Segment::new(x1, y2, x1, y1));
-                }
-                "path" => {
-                    if nums.len() < 4 || nums.len() % 2 != 0 {
-                        let c = toks.last().map(|t| t.0).unwrap_or(kcol);
-                        return Err(err(
-                            ln,
-                            c,
-                            "`path` takes an even number (≥ 4) of numbers".into(),
-                        ));
-                    }
-                    for w in nums.chunks(2).collect::<Vec<_>>().windows(2) {
-                        walls.push(Segment::new(w[0][0], w[0][1], w[1][0], w[1][1]));
-                    }
-                }
-                _ => {
-                    return Err(err(
-                        ln,
-                        kcol,
-                        format!(
-                            "unknown statement `{kw}` (size, start, goal, wall, path, box, expect)"
-                        ),
-                    ))
-                }
-            }
+            p.line(i + 1, raw.split('#').next().unwrap_or(""))?;
         }
-        let end = text.lines().count().max(1);
-        let (width, height, _, _) = size.ok_or_else(|| err(end, 1, "missing `size`".into()))?;
-        let (start, sl, sc) = start.ok_or_else(|| err(end, 1, "missing `start`".into()))?;
-        let (goal_min, goal_max, gl, gc) =
-            goal.ok_or_else(|| err(end, 1, "missing `goal`".into()))?;
-        let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x <= width && p.y <= height;
-        if !inside(goal_min) || !inside(goal_max) {
-            return Err(err(
-                gl,
-                gc,
-                format!("goal is outside the maze (0..{width} × 0..{height})"),
-            ));
-        }
-        if !inside(Vec2::new(start.x, start.y)) {
-            return Err(err(
-                sl,
-                sc,
-                format!("start is outside the maze (0..{width} × 0..{height})"),
-            ));
-        }
-        for (k, w) in walls.iter().enumerate() {
-            if !inside(w.a) || !inside(w.b) {
-                return Err(err(0, 0, format!("wall #{} leaves the maze bounds", k + 1)));
-            }
-            if point_segment_distance(Vec2::new(start.x, start.y), w) < 1.0 {
-                return Err(err(sl, sc, format!("start is on wall #{}", k + 1)));
-            }
-        }
-        let expect = match (expect, stop_rect) {
-            (Some((false, el, ec)), Some((min, max))) => {
-                if !inside(min) || !inside(max) {
-                    return Err(err(
-                        el,
-                        ec,
-                        format!("stop region is outside the maze (0..{width} × 0..{height})"),
-                    ));
-                }
-                Expect::Stop { min, max }
-            }
-            _ => Expect::Goal,
-        };
-        Ok(Maze {
-            name: name.to_string(),
-            width,
-            height,
-            start,
-            goal_min,
-            goal_max,
-            walls,
-            expect,
-            start_pos: (sl, sc),
-        })
+        p.finish(text.lines().count().max(1))
     }
 
     /// A picture of the maze on a grid of `cell_mm` cells, north up: `#`
@@ -403,6 +214,266 @@ pub fn builtin_maze(name: &str) -> Option<Result<Maze, MazeError>> {
         .map(|m| Maze::parse(m.0, m.2))
 }
 
+/// A statement's place in the maze file: 1-based line and column.
+type At = (usize, usize);
+
+/// The maze text read so far: each statement with the place errors about
+/// it name.
+struct Parser<'a> {
+    name: &'a str,
+    size: Option<(f64, f64)>,
+    /// The pose and the place of its first number.
+    start: Option<(Pose, At)>,
+    goal: Option<(Vec2, Vec2, At)>,
+    /// Each wall with its statement's keyword place (`box` and `path` give
+    /// several walls one place).
+    walls: Vec<(Segment, At)>,
+    /// `expect goal` (`None` rectangle) or `expect stop` with its rectangle,
+    /// and the outcome word's place.
+    expect: Option<(Option<(Vec2, Vec2)>, At)>,
+}
+
+/// One statement: its words with their 1-based columns, comment removed.
+struct Statement<'t> {
+    line: usize,
+    toks: Vec<(usize, &'t str)>,
+    /// The column just after the last word (where a missing one would go).
+    end_col: usize,
+}
+
+impl<'t> Statement<'t> {
+    /// The words of `body` (one line, comment removed), or `None` when the
+    /// line is blank.
+    fn new(line: usize, body: &'t str) -> Option<Statement<'t>> {
+        let mut toks = Vec::new();
+        let mut pos = 0;
+        for t in body.split_whitespace() {
+            let at = body[pos..].find(t).map(|o| o + pos).unwrap_or(pos);
+            pos = at + t.len();
+            toks.push((at + 1, t));
+        }
+        (!toks.is_empty()).then(|| Statement {
+            line,
+            toks,
+            end_col: body.trim_end().len() + 1,
+        })
+    }
+
+    fn keyword(&self) -> (usize, &'t str) {
+        self.toks[0]
+    }
+
+    /// The words from `first` on as finite numbers.
+    fn numbers(
+        &self,
+        first: usize,
+        err: impl Fn(At, String) -> MazeError,
+    ) -> Result<Vec<f64>, MazeError> {
+        let mut nums = Vec::new();
+        for &(c, t) in &self.toks[first..] {
+            let v: f64 = t
+                .parse()
+                .map_err(|_| err((self.line, c), format!("`{t}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(err((self.line, c), format!("`{t}` is not a finite number")));
+            }
+            nums.push(v);
+        }
+        Ok(nums)
+    }
+
+    /// The place of word `i`, or just after the last word when it is missing.
+    fn at(&self, i: usize) -> At {
+        (
+            self.line,
+            self.toks.get(i).map(|t| t.0).unwrap_or(self.end_col),
+        )
+    }
+}
+
+/// The rectangle with corners (x1, y1) and (x2, y2), as (min, max).
+fn rect(n: &[f64]) -> (Vec2, Vec2) {
+    (
+        Vec2::new(n[0].min(n[2]), n[1].min(n[3])),
+        Vec2::new(n[0].max(n[2]), n[1].max(n[3])),
+    )
+}
+
+impl Parser<'_> {
+    fn err(&self, (line, col): At, message: String) -> MazeError {
+        MazeError {
+            name: self.name.to_string(),
+            line,
+            col,
+            message,
+        }
+    }
+
+    /// Read one line (comment removed).
+    fn line(&mut self, ln: usize, body: &str) -> Result<(), MazeError> {
+        let Some(st) = Statement::new(ln, body) else {
+            return Ok(());
+        };
+        let (kcol, kw) = st.keyword();
+        let here = (ln, kcol);
+        // `expect goal` / `expect stop X1 Y1 X2 Y2`: a word, then numbers.
+        let first_num = if kw == "expect" { 2 } else { 1 };
+        if kw == "expect" {
+            if self.expect.is_some() {
+                return Err(self.err(here, "second `expect`".into()));
+            }
+            let Some(&(wc, what)) = st.toks.get(1) else {
+                return Err(self.err(
+                    st.at(1),
+                    "`expect` takes `goal` or `stop X1 Y1 X2 Y2`".into(),
+                ));
+            };
+            if what != "goal" && what != "stop" {
+                return Err(self.err((ln, wc), format!("`{what}` is not an outcome (goal, stop)")));
+            }
+        }
+        let nums = st.numbers(first_num, |at, m| self.err(at, m))?;
+        let need = |n: usize| {
+            if nums.len() == n {
+                Ok(())
+            } else {
+                Err(self.err(
+                    st.at(n + first_num),
+                    format!("`{kw}` takes {n} numbers, got {}", nums.len()),
+                ))
+            }
+        };
+        let dup = |seen: bool| {
+            if seen {
+                Err(self.err(here, format!("second `{kw}`")))
+            } else {
+                Ok(())
+            }
+        };
+        match kw {
+            "size" => {
+                need(2)?;
+                dup(self.size.is_some())?;
+                if nums[0] <= 0.0 || nums[1] <= 0.0 {
+                    return Err(self.err(st.at(1), "size must be positive".into()));
+                }
+                self.size = Some((nums[0], nums[1]));
+            }
+            "start" => {
+                need(3)?;
+                dup(self.start.is_some())?;
+                self.start = Some((Pose::new_deg(nums[0], nums[1], nums[2]), st.at(1)));
+            }
+            "goal" => {
+                need(4)?;
+                dup(self.goal.is_some())?;
+                let (a, b) = rect(&nums);
+                self.goal = Some((a, b, st.at(1)));
+            }
+            "expect" => {
+                let wc = st.at(1);
+                if st.toks[1].1 == "goal" {
+                    need(0)?;
+                    self.expect = Some((None, wc));
+                } else {
+                    need(4)?;
+                    self.expect = Some((Some(rect(&nums)), wc));
+                }
+            }
+            "wall" => {
+                need(4)?;
+                self.walls
+                    .push((Segment::new(nums[0], nums[1], nums[2], nums[3]), here));
+            }
+            "box" => {
+                need(4)?;
+                let (x1, y1, x2, y2) = (nums[0], nums[1], nums[2], nums[3]);
+                for (xa, ya, xb, yb) in [
+                    (x1, y1, x2, y1),
+                    (x2, y1, x2, y2),
+                    (x2, y2, x1, y2),
+                    (x1, y2, x1, y1),
+                ] {
+                    self.walls.push((Segment::new(xa, ya, xb, yb), here));
+                }
+            }
+            "path" => {
+                if nums.len() < 4 || nums.len() % 2 != 0 {
+                    let c = st.toks.last().map(|t| t.0).unwrap_or(kcol);
+                    return Err(self.err(
+                        (ln, c),
+                        "`path` takes an even number (≥ 4) of numbers".into(),
+                    ));
+                }
+                for w in nums.chunks(2).collect::<Vec<_>>().windows(2) {
+                    self.walls
+                        .push((Segment::new(w[0][0], w[0][1], w[1][0], w[1][1]), here));
+                }
+            }
+            _ => {
+                return Err(self.err(
+                    here,
+                    format!(
+                        "unknown statement `{kw}` (size, start, goal, wall, path, box, expect)"
+                    ),
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    /// Check the whole maze (`end`: the last line, where a missing
+    /// statement is reported) and build it.
+    fn finish(self, end: usize) -> Result<Maze, MazeError> {
+        let missing = |what: &str| self.err((end, 1), format!("missing `{what}`"));
+        let (width, height) = self.size.ok_or_else(|| missing("size"))?;
+        let (start, start_at) = self.start.ok_or_else(|| missing("start"))?;
+        let (goal_min, goal_max, goal_at) = self.goal.ok_or_else(|| missing("goal"))?;
+        let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x <= width && p.y <= height;
+        let outside = |what: &str, at: At| {
+            self.err(
+                at,
+                format!("{what} is outside the maze (0..{width} × 0..{height})"),
+            )
+        };
+        if !inside(goal_min) || !inside(goal_max) {
+            return Err(outside("goal", goal_at));
+        }
+        let start_xy = Vec2::new(start.x, start.y);
+        if !inside(start_xy) {
+            return Err(outside("start", start_at));
+        }
+        for (k, (w, at)) in self.walls.iter().enumerate() {
+            if !inside(w.a) || !inside(w.b) {
+                return Err(self.err(*at, format!("wall #{} leaves the maze bounds", k + 1)));
+            }
+            if point_segment_distance(start_xy, w) < 1.0 {
+                return Err(self.err(start_at, format!("start is on wall #{}", k + 1)));
+            }
+        }
+        let expect = match self.expect {
+            Some((Some((min, max)), at)) => {
+                if !inside(min) || !inside(max) {
+                    return Err(outside("stop region", at));
+                }
+                Expect::Stop { min, max }
+            }
+            _ => Expect::Goal,
+        };
+        Ok(Maze {
+            name: self.name.to_string(),
+            width,
+            height,
+            start,
+            goal_min,
+            goal_max,
+            walls: self.walls.into_iter().map(|(w, _)| w).collect(),
+            expect,
+            start_pos: start_at,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -444,6 +515,16 @@ mod tests {
         assert_eq!(
             e("size 100 100\nstart 50 5 0\ngoal 50 50 60 60\nwall 50 0 50 100\n"),
             "t:2:7: start is on wall #1"
+        );
+        // A wall out of bounds names its own statement (`box` gives four
+        // walls one place).
+        assert_eq!(
+            e("size 100 100\nstart 5 5 0\ngoal 50 50 60 60\nwall 1 1 2 2\n  box 10 10 20 120\n"),
+            "t:5:3: wall #3 leaves the maze bounds"
+        );
+        assert_eq!(
+            e("size 100 100\nstart 5 5 0\ngoal 50 50 60 60\nexpect stop 0 0 200 10\n"),
+            "t:4:8: stop region is outside the maze (0..100 × 0..100)"
         );
         assert_eq!(
             e("size 100 100\npath 1 2 3\n"),
