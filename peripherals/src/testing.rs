@@ -67,6 +67,31 @@ impl Pins {
     }
 }
 
+/// The [`Chip`] pin methods of a fake with a `pins: Pins` field: it watches
+/// what it is asked to, reports its own writes as edges, ignores the
+/// board's drive (the fakes have no inputs that care) and stores the
+/// analog voltages.
+macro_rules! pin_access {
+    () => {
+        fn watch_pins(&mut self, pins: &[Pin]) {
+            self.pins.watched = [false; 40];
+            for p in pins {
+                self.pins.watched[p.index()] = true;
+            }
+        }
+        fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
+            out.extend(self.pins.edges.drain(..));
+        }
+        fn pin_driven(&self, pin: Pin) -> Option<bool> {
+            self.pins.levels[pin.index()]
+        }
+        fn set_pin_level(&mut self, _pin: Pin, _level: Option<bool>) {}
+        fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
+            self.pins.volts[pin.index()] = volts;
+        }
+    };
+}
+
 /// A chip that writes pins at scripted cycles and otherwise idles.
 #[derive(Clone, Debug, Default)]
 pub struct ScriptChip {
@@ -124,22 +149,7 @@ impl Chip for ScriptChip {
         }
         ChipStop::Reached
     }
-    fn watch_pins(&mut self, pins: &[Pin]) {
-        self.pins.watched = [false; 40];
-        for p in pins {
-            self.pins.watched[p.index()] = true;
-        }
-    }
-    fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
-        out.extend(self.pins.edges.drain(..));
-    }
-    fn pin_driven(&self, pin: Pin) -> Option<bool> {
-        self.pins.levels[pin.index()]
-    }
-    fn set_pin_level(&mut self, _pin: Pin, _level: Option<bool>) {}
-    fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
-        self.pins.volts[pin.index()] = volts;
-    }
+    pin_access!();
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -358,20 +368,5 @@ impl Chip for PaperRobot {
             ChipStop::PinChange
         }
     }
-    fn watch_pins(&mut self, pins: &[Pin]) {
-        self.pins.watched = [false; 40];
-        for p in pins {
-            self.pins.watched[p.index()] = true;
-        }
-    }
-    fn take_edges(&mut self, out: &mut Vec<PinEdge>) {
-        out.extend(self.pins.edges.drain(..));
-    }
-    fn pin_driven(&self, pin: Pin) -> Option<bool> {
-        self.pins.levels[pin.index()]
-    }
-    fn set_pin_level(&mut self, _pin: Pin, _level: Option<bool>) {}
-    fn set_pin_voltage(&mut self, pin: Pin, volts: f64) {
-        self.pins.volts[pin.index()] = volts;
-    }
+    pin_access!();
 }

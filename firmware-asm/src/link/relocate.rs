@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use picsim_emulator::image::{Image, SourceLine, Symbol, SymbolKind};
 
 use super::resolve::{Symbols, C_EXT};
-use super::sections::{Mem, Sec};
+use super::sections::{Mem, Sec, STYP_TEXT};
 use super::LinkError;
 use crate::asm::coff::{ObjReloc, Object};
 
@@ -131,7 +131,7 @@ pub(super) fn symbols_and_lines(
         for s in &obj.symbols {
             if matches!(s.class, C_EXT | C_STAT | C_LABEL) && s.section > 0 {
                 let sec = &obj.sections[s.section as usize - 1];
-                let kind = if sec.flags & 0x20 != 0 {
+                let kind = if sec.flags & STYP_TEXT != 0 {
                     SymbolKind::Code
                 } else {
                     SymbolKind::Data

@@ -11,7 +11,7 @@ use super::LinkError;
 use crate::asm::coff::Object;
 
 /// COFF section flags (gputils' `STYP_*`).
-const STYP_TEXT: u32 = 0x20;
+pub(super) const STYP_TEXT: u32 = 0x20;
 const STYP_DATA: u32 = 0x40;
 const STYP_BSS: u32 = 0x80;
 const STYP_ABS: u32 = 0x1000;
