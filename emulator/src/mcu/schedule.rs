@@ -1,0 +1,196 @@
+//! Running: [`Mcu::run_until`], the slow path taken between runs of the hot
+//! loop (`exec.rs`), and the peripheral events scheduled by cycle.
+
+use super::{intcon, Mcu, NoObserver, Observer, Step, StopReason};
+use crate::periph::Event;
+use crate::sfr::addr;
+
+impl Mcu {
+    /// Forget what only the last [`Mcu::run_until`] left behind: its
+    /// limit and the next-event cache, which every run recomputes. Two
+    /// chips in the same state are then equal field by field (the
+    /// debugger's machine fingerprint compares their rendering).
+    pub fn forget_run_limit(&mut self) {
+        self.limit = 0;
+        self.next_event = 0;
+    }
+
+    /// Run until the cycle counter reaches `limit` (see the module doc).
+    pub fn run_until(&mut self, limit: u64) -> StopReason {
+        self.run_until_with(limit, &mut NoObserver)
+    }
+
+    /// [`Mcu::run_until`] with an observer that sees every step.
+    pub fn run_until_with<O: Observer>(&mut self, limit: u64, obs: &mut O) -> StopReason {
+        self.limit = limit;
+        self.next_event = self.next_event.min(limit);
+        self.recompute_next_event();
+        if self.asleep {
+            // Re-entered while asleep: the hot loop must not run instructions.
+            self.next_event = self.cycle;
+        }
+        loop {
+            if self.cycle >= self.next_event {
+                if let Some(stop) = self.slow_path(obs) {
+                    return stop;
+                }
+                continue;
+            }
+            let at_breakpoint = match (self.break_pc == u16::MAX, self.prof.is_some()) {
+                (true, false) => self.run_fast::<O, false, false>(obs),
+                (false, false) => self.run_fast::<O, true, false>(obs),
+                (_, true) => self.run_counted(obs),
+            };
+            if at_breakpoint {
+                return StopReason::Breakpoint(self.pc);
+            }
+        }
+    }
+
+    /// [`Mcu::run_fast`] with the counters (`profile.rs`), out of line so
+    /// that the loop without them keeps its code and register allocation.
+    #[inline(never)]
+    fn run_counted<O: Observer>(&mut self, obs: &mut O) -> bool {
+        if self.break_pc == u16::MAX {
+            self.run_fast::<O, false, true>(obs)
+        } else {
+            self.run_fast::<O, true, true>(obs)
+        }
+    }
+
+    /// Everything that is not an ordinary instruction: due peripheral
+    /// events, pin stops, the limit, interrupts and SLEEP.
+    #[cold]
+    fn slow_path<O: Observer>(&mut self, obs: &mut O) -> Option<StopReason> {
+        let before = self.cycle;
+        self.service_due_events();
+        if self.cycle != before {
+            // A program-memory access stalled the core (`ee_stall`).
+            let at = self.pc.wrapping_sub(3) & 0x1FFF;
+            if let Some(p) = self.prof.as_deref_mut() {
+                p.extra(at, self.cycle - before);
+            }
+        }
+        if self.pin_stop || self.cycle >= self.lazy_stop {
+            self.pin_stop = false;
+            self.lazy_stop = u64::MAX;
+            self.recompute_next_event();
+            return Some(StopReason::PinChange);
+        }
+        if self.cycle >= self.irq_at {
+            if self.asleep {
+                // Woken by an interrupt: execution resumes after SLEEP; with
+                // GIE set the instruction after SLEEP runs first.
+                self.wake();
+            } else {
+                // The acknowledge ends two cycles after the request is due:
+                // when a 2-cycle instruction straddled that cycle, its second
+                // (flush) cycle served as the first dummy cycle, and the
+                // latency is the same as after a 1-cycle instruction
+                // (DS39582 §14.11, DIVERGENCES.md).
+                let vector_at = self.irq_at + 2;
+                self.irq_at = u64::MAX;
+                let ret = self.pc;
+                let start = self.cycle;
+                self.push(ret, start, ret);
+                self.regs[addr::INTCON as usize] &= !intcon::GIE;
+                self.isr_entry = Some((
+                    self.w,
+                    self.regs[addr::STATUS as usize],
+                    self.regs[addr::PCLATH as usize],
+                ));
+                self.pc = 0x0004;
+                self.cycle = vector_at.max(start + 1);
+                let (cycle, depth) = (self.cycle, self.depth);
+                if let Some(p) = self.prof.as_deref_mut() {
+                    p.interrupt(start, cycle, depth);
+                }
+                obs.step(self, Step::Interrupt { cycle: start, ret });
+                self.recompute_next_event();
+                return None;
+            }
+        }
+        if self.marks.watch_stop {
+            self.marks.watch_stop = false;
+            self.recompute_next_event();
+            return Some(StopReason::Watchpoint);
+        }
+        if self.cycle >= self.limit {
+            self.recompute_next_event();
+            return Some(StopReason::CycleLimit);
+        }
+        if self.asleep {
+            self.recompute_next_event();
+            // periph/wdt.rs: WDT, enabled inputs, events of enabled sources.
+            let wake_possible = self.irq_at != u64::MAX || self.periph_wake_possible();
+            if !wake_possible {
+                return Some(StopReason::SleepForever);
+            }
+            // Sleep to the next event; an observer sees every cycle as a
+            // `Step::Sleep`. The whole way, observed or not: the loop in
+            // `run_until_with` runs instructions whenever the cycle is
+            // below `next_event`, so stopping short would wake the core.
+            let (at, asleep_from) = (self.pc.wrapping_sub(1) & 0x1FFF, self.cycle);
+            if O::ACTIVE {
+                while self.cycle < self.next_event {
+                    let c = self.cycle;
+                    self.cycle += 1;
+                    obs.step(
+                        self,
+                        Step::Sleep {
+                            cycle: c,
+                            pc: self.pc,
+                        },
+                    );
+                }
+            } else {
+                self.cycle = self.cycle.max(self.next_event);
+            }
+            if let Some(p) = self.prof.as_deref_mut() {
+                p.extra(at, self.cycle - asleep_from);
+            }
+            return None;
+        }
+        self.recompute_next_event();
+        None
+    }
+
+    pub(crate) fn recompute_next_event(&mut self) {
+        let mut n = self.limit.min(self.irq_at);
+        for &d in &self.deadlines {
+            n = n.min(d);
+        }
+        n = n.min(self.lazy_stop);
+        if self.pin_stop || self.marks.watch_stop {
+            n = self.cycle;
+        }
+        self.next_event = n;
+    }
+
+    /// Schedule `event` at `cycle` (replacing an earlier schedule).
+    pub(crate) fn schedule(&mut self, event: Event, cycle: u64) {
+        self.deadlines[event as usize] = cycle;
+        if cycle < self.next_event {
+            self.next_event = cycle;
+        }
+    }
+
+    /// Cancel `event`.
+    pub(crate) fn cancel(&mut self, event: Event) {
+        self.deadlines[event as usize] = u64::MAX;
+    }
+
+    pub(crate) fn service_due_events(&mut self) {
+        loop {
+            let mut due = None;
+            for (i, &d) in self.deadlines.iter().enumerate() {
+                if d <= self.cycle && due.is_none_or(|(_, dd)| d < dd) {
+                    due = Some((i, d));
+                }
+            }
+            let Some((i, at)) = due else { break };
+            self.deadlines[i] = u64::MAX;
+            self.service_event(Event::ALL[i], at);
+        }
+    }
+}
