@@ -88,7 +88,37 @@ impl Default for Image {
     }
 }
 
+/// FNV-1a, 64 bits: the stable, dependency-free content hash of
+/// fingerprints and trace headers.
+pub fn fnv64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
 impl Image {
+    /// The firmware's fingerprint: [`fnv64`] of everything the chip loads
+    /// from the image — program words, ID locations, configuration word,
+    /// EEPROM, in that order, each location as `0` when unprogrammed or
+    /// `1, high byte, low byte` — so it does not depend on the file format
+    /// (HEX, COD, ELF) nor on symbols and lines. Event-trace headers, sweep
+    /// JSON and debugger state files all carry this one value.
+    pub fn fingerprint(&self) -> u64 {
+        let mut bytes = Vec::with_capacity(self.program.len() * 3 + 64);
+        let mut put = |w: Option<u16>| match w {
+            Some(v) => bytes.extend_from_slice(&[1, (v >> 8) as u8, v as u8]),
+            None => bytes.push(0),
+        };
+        self.program.iter().for_each(|&w| put(w));
+        self.idlocs.iter().for_each(|&w| put(w));
+        put(self.config);
+        self.eeprom.iter().for_each(|&b| put(b.map(u16::from)));
+        fnv64(&bytes)
+    }
+
     /// The program word at `addr` as the chip reads it (0x3FFF when erased).
     pub fn word(&self, addr: usize) -> u16 {
         self.program.get(addr).copied().flatten().unwrap_or(0x3FFF)
@@ -195,6 +225,28 @@ mod tests {
         };
         img.sort_lines();
         img
+    }
+
+    #[test]
+    fn fingerprint_covers_what_the_chip_loads_and_nothing_else() {
+        let a = Image::default();
+        // The empty image: 8192 + 4 + 1 + 256 unprogrammed locations.
+        assert_eq!(a.fingerprint(), fnv64(&[0; 8192 + 4 + 1 + 256]));
+        let mut b = Image::default();
+        b.program[0] = Some(0x2805);
+        assert_ne!(b.fingerprint(), a.fingerprint());
+        let mut c = b.clone();
+        c.symbols.push(Symbol {
+            name: "x".into(),
+            value: 0,
+            kind: SymbolKind::Code,
+        });
+        assert_eq!(c.fingerprint(), b.fingerprint(), "symbols are not loaded");
+        let mut d = Image::default();
+        d.eeprom[0] = Some(0);
+        assert_ne!(d.fingerprint(), a.fingerprint(), "0x00 differs from erased");
+        // FNV-1a's published test value.
+        assert_eq!(fnv64(b"a"), 0xaf63_dc4c_8601_ec8c);
     }
 
     #[test]
