@@ -205,16 +205,16 @@ fn layout_ram(hidden: usize, base: u16) -> Result<BTreeMap<String, u16>, Codegen
         .collect())
 }
 
+/// `ann_forward` (the hidden layer, the outputs, the decision) and its
+/// two routines `ann_mul` and `ann_tanh`, for `net` with its RAM at
+/// `ram` (in the bank of `ram_base`).
 fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> Vec<Item> {
     use Ins::*;
-    let hn = net.hidden();
     let mut g = Gen {
         ram: ram.clone(),
         items: Vec::new(),
         label_no: 0,
     };
-    let st = status();
-    let input = g.r("ann_in");
     g.label("ann_forward");
     let bank = ram_base >> 7;
     let rp = |b: u16, ins_set: bool| {
@@ -229,7 +229,23 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
         "select the bank of the ANN RAM",
     );
     g.i(rp(u16::from(bit::RP1), bank & 2 != 0));
-    for j in 0..hn {
+    emit_hidden(&mut g, net);
+    emit_output_sums(&mut g, net);
+    emit_output_activations(&mut g);
+    emit_decision(&mut g);
+    g.i(Return);
+    emit_mul(&mut g);
+    emit_tanh(&mut g);
+    g.items
+}
+
+/// Each hidden unit: acc = bias + the weights of the set inputs, in
+/// constant time, then `h_j = TANH[sat8(acc)]`.
+fn emit_hidden(g: &mut Gen, net: &FixedNet) {
+    use Ins::*;
+    let st = status();
+    let input = g.r("ann_in");
+    for j in 0..net.hidden() {
         let lo = g.r(&format!("ann_h{j}_lo"));
         let hi = g.r(&format!("ann_h{j}_hi"));
         let b = net.hidden_bias[j];
@@ -263,9 +279,15 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
         }
         let idx = g.r(&format!("ann_h{j}_idx"));
         let act = g.r(&format!("ann_h{j}"));
-        emit_sat(&mut g, &lo, &hi, &idx);
-        emit_lookup(&mut g, &act);
+        emit_sat(g, &lo, &hi, &idx);
+        emit_lookup(g, &act);
     }
+}
+
+/// Each output: acc = 128 * bias + sum over j of h_j * u_kj (Q4.11).
+fn emit_output_sums(g: &mut Gen, net: &FixedNet) {
+    use Ins::*;
+    let st = status();
     g.comment("");
     g.comment("outputs: acc = 128*bias + sum_j h_j * u_kj (Q4.11)");
     for k in 0..N_OUT {
@@ -279,7 +301,7 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
         g.i(Movwf(g.r(&format!("ann_o{k}_hi"))));
     }
     let (mx, ml, mh) = (g.r("ann_mx"), g.r("ann_ml"), g.r("ann_mh"));
-    for j in 0..hn {
+    for j in 0..net.hidden() {
         if net.out_w.iter().all(|u| u[j] == 0) {
             continue;
         }
@@ -302,6 +324,11 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
             g.i(Addwf(hi.clone(), Dst::F));
         }
     }
+}
+
+/// Each output's activation: `o_k = TANH[sat8(acc >> 7)]`.
+fn emit_output_activations(g: &mut Gen) {
+    use Ins::*;
     let (tl, th) = (g.r("ann_tl"), g.r("ann_th"));
     for k in 0..N_OUT {
         let lo = g.r(&format!("ann_o{k}_lo"));
@@ -316,9 +343,16 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
         g.i(Clrf(th.clone()));
         g.i(Btfsc(hi.clone(), 7));
         g.ic(Decf(th.clone(), Dst::F), "th:tl = acc >> 7 (sign-extended)");
-        emit_sat(&mut g, &tl, &th, &idx);
-        emit_lookup(&mut g, &act);
+        emit_sat(g, &tl, &th, &idx);
+        emit_lookup(g, &act);
     }
+}
+
+/// The decision: the largest `o_k` above the threshold wins (ties S > L >
+/// R); none: 3.
+fn emit_decision(g: &mut Gen) {
+    use Ins::*;
+    let st = status();
     g.comment("");
     g.comment(&format!(
         "decision: largest o_k > {THRESHOLD_Q} wins, ties S > L > R, none -> 3"
@@ -347,9 +381,13 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
         g.i(Movwf(best.clone()));
         g.label(&next);
     }
-    g.i(Return);
+}
 
-    // Signed 8x8 multiply.
+/// `ann_mul`: signed 8x8 multiply, 45 cycles with the return.
+fn emit_mul(g: &mut Gen) {
+    use Ins::*;
+    let st = status();
+    let (mx, ml, mh) = (g.r("ann_mx"), g.r("ann_ml"), g.r("ann_mh"));
     let mb = g.r("ann_mb");
     g.comment("");
     g.comment("ann_mul: ann_mh:ann_ml = ann_mx * W, both signed 8-bit; 45 cycles incl. return");
@@ -373,7 +411,11 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
     g.i(Btfsc(mx.clone(), 7));
     g.i(Subwf(mh.clone(), Dst::F));
     g.i(Return);
+}
 
+/// `ann_tanh`: W = TANH[W] through a computed goto into the table.
+fn emit_tanh(g: &mut Gen) {
+    use Ins::*;
     g.comment("");
     g.comment("ann_tanh: W = TANH[W] via computed goto into the 256-aligned table");
     g.label("ann_tanh");
@@ -383,7 +425,6 @@ fn forward_items(net: &FixedNet, ram: &BTreeMap<String, u16>, ram_base: u16) -> 
     g.i(Movwf(pclath()));
     g.i(Movf(tmp, Dst::W));
     g.ic(Movwf(Reg::new("PCL", sfr::PCL)), "PC = PCLATH:W");
-    g.items
 }
 
 fn table_items() -> Vec<Item> {
