@@ -231,7 +231,7 @@ pub fn run(
         let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
             firmware: opts.program.clone(),
-            firmware_hash: event_trace::image_hash(image),
+            firmware_hash: image.fingerprint(),
             words: image.words_used(),
             maze: "none".into(),
             board: board_name.to_string(),

@@ -30,7 +30,6 @@ use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
-use picsim_emulator::image::Image;
 use picsim_emulator::isa::{decode, Insn};
 use picsim_emulator::pins::{Pin, PinEdge};
 use picsim_emulator::trace::InsnTracer;
@@ -47,37 +46,7 @@ pub const FORMAT: &str = "# picsim-events v1";
 /// (`# picsim=0.1.0-37f5b20`); `trace diff` and the golden traces ignore it.
 pub const VERSION_LINE: &str = "# picsim=";
 
-/// FNV-1a, 64 bit: a stable, dependency-free content hash for the header.
-pub fn fnv64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// The firmware fingerprint of event-trace headers and sweep JSON (one
-/// function for both): hash of everything the chip loads from an image (program, ID locations,
-/// configuration word, EEPROM), independent of the file format.
-pub fn image_hash(image: &Image) -> u64 {
-    let mut bytes = Vec::with_capacity(image.program.len() * 3 + 64);
-    let mut put = |w: Option<u16>| match w {
-        Some(v) => bytes.extend_from_slice(&[1, (v >> 8) as u8, v as u8]),
-        None => bytes.push(0),
-    };
-    for &w in &image.program {
-        put(w);
-    }
-    for &w in &image.idlocs {
-        put(w);
-    }
-    put(image.config);
-    for &b in &image.eeprom {
-        put(b.map(u16::from));
-    }
-    fnv64(&bytes)
-}
+pub use picsim_emulator::image::fnv64;
 
 /// One record of the chip side of the trace.
 #[derive(Clone, Debug, PartialEq)]
@@ -450,7 +419,7 @@ impl Chip for TraceChip {
 pub struct Header {
     /// Firmware name (file name or `built-in`).
     pub firmware: String,
-    /// [`image_hash`].
+    /// [`Image::fingerprint`](picsim_emulator::image::Image::fingerprint).
     pub firmware_hash: u64,
     /// Words used.
     pub words: usize,

@@ -59,7 +59,7 @@ impl Edit {
 /// One state file's contents.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct State {
-    /// [`fingerprint`] of the firmware.
+    /// [`Image::fingerprint`](picsim_emulator::image::Image::fingerprint) of the firmware.
     pub firmware: u64,
     /// Fosc in Hz.
     pub clock_hz: u32,
@@ -75,25 +75,6 @@ pub struct State {
     pub machine: Vec<String>,
     /// The dump of the state (`picsim run --dump`'s lines).
     pub dump: Vec<String>,
-}
-
-/// FNV-1a (64 bits) of everything the image puts in the chip: program
-/// words, ID locations, configuration word and EEPROM (an unprogrammed
-/// location hashes differently from any value).
-pub fn fingerprint(image: &Image) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |v: u32| {
-        for b in v.to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    let opt = |v: Option<u16>| v.map_or(0x1_0000, u32::from);
-    image.program.iter().for_each(|w| eat(opt(*w)));
-    image.idlocs.iter().for_each(|w| eat(opt(*w)));
-    eat(opt(image.config));
-    image.eeprom.iter().for_each(|b| eat(opt(b.map(u16::from))));
-    h
 }
 
 /// The board's lines a state file keeps and `info devices` prints: the
@@ -368,7 +349,7 @@ pub fn load(
         };
         CliError::Input(format!("{name}{sep}{e}"))
     })?;
-    st.check(fingerprint(image), clock_hz, part.name(), board)
+    st.check(image.fingerprint(), clock_hz, part.name(), board)
         .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
     Ok(st)
 }
@@ -384,7 +365,7 @@ pub fn save(
     machine: Vec<String>,
 ) -> Result<(), CliError> {
     let st = State {
-        firmware: fingerprint(image),
+        firmware: image.fingerprint(),
         clock_hz,
         part: mcu.part().name().to_string(),
         board: board.to_string(),

@@ -140,7 +140,7 @@ struct RunArgs {
 pub struct Config {
     /// Firmware file name, or `built-in`.
     pub firmware: String,
-    /// The firmware fingerprint (`event_trace::image_hash`, the `fnv64=` of
+    /// The firmware fingerprint (`Image::fingerprint`, the `fnv64=` of
     /// the event trace header): FNV-1a 64 of its program, ID, config and EEPROM.
     pub firmware_fnv64: String,
     /// Board file name, or `default`.
@@ -822,7 +822,7 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
     let (seed_start, seed_end) = parse_seeds(&a.seeds)?;
     let config = Config {
         firmware,
-        firmware_fnv64: format!("{:016X}", crate::event_trace::image_hash(&image)),
+        firmware_fnv64: format!("{:016X}", image.fingerprint()),
         board: board_name,
         mazes: specs,
         seed_start,

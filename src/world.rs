@@ -287,7 +287,7 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
         let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
             firmware: w.firmware_name.clone(),
-            firmware_hash: event_trace::image_hash(w.image),
+            firmware_hash: w.image.fingerprint(),
             words: w.image.words_used(),
             maze: maze_text.clone(),
             board: board_text.clone(),
