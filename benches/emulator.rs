@@ -21,13 +21,9 @@ use picsim_emulator::loader::load_hex;
 use picsim_emulator::{Mcu, McuOptions};
 use picsim_peripherals::{builtin_maze, Board, Simulation};
 
-/// The CLI's adapter of the chip to the board (a bench cannot reach the
-/// binary crate's modules, so it compiles the same file; its input
-/// recording and replay serve `picsim bench`, not this bench).
-#[path = "../src/chip.rs"]
-#[allow(dead_code)]
-mod chip;
-use chip::McuChip;
+/// The library's adapter of the chip to the board (its input recording and
+/// replay serve `picsim bench`, not this bench).
+use picsim::McuChip;
 
 fn bench_maze(maze: &str) {
     let fw = picsim_firmware_asm::firmware::build_default().expect("the default firmware builds");

@@ -1,5 +1,7 @@
-//! The real PIC16F877A behind the board's [`Chip`] interface. Self-contained
-//! (no other module of the CLI), so the benchmarks include it too.
+//! The real PIC16F877A behind the board's [`Chip`] interface: put a
+//! [`McuChip`] on a [`Bench`](picsim_peripherals::Bench) (a board of
+//! generic devices) or in a [`Simulation`](picsim_peripherals::Simulation)
+//! (the robot in a maze). Self-contained: no other module of the CLI.
 
 use picsim_emulator::pins::{Pin, PinEdge};
 use picsim_emulator::{Mcu, StopReason};
@@ -20,21 +22,37 @@ pub fn chip_stop(stop: StopReason) -> ChipStop {
 pub enum Stimulus {
     /// `schedule_pin_level(pin, level, at)`.
     Scheduled {
+        /// The input pin.
         pin: Pin,
+        /// The level it is driven to (`None`: released).
         level: Option<bool>,
+        /// The cycle the drive takes effect.
         at: u64,
     },
     /// `set_pin_level(pin, level)` at cycle `cycle`.
     Level {
+        /// The input pin.
         pin: Pin,
+        /// The level it is driven to (`None`: released).
         level: Option<bool>,
+        /// The chip's cycle when the board drove it.
         cycle: u64,
     },
     /// `set_pin_voltage(pin, volts)` at cycle `cycle`.
-    Voltage { pin: Pin, volts: f64, cycle: u64 },
+    Voltage {
+        /// The analog input pin.
+        pin: Pin,
+        /// Its voltage.
+        volts: f64,
+        /// The chip's cycle when the board set it.
+        cycle: u64,
+    },
     /// The board watched pins (so the chip's inputs can change: SLEEP can
     /// end by a pin) at cycle `cycle`.
-    ExternalInputs { cycle: u64 },
+    ExternalInputs {
+        /// The chip's cycle when the board started watching.
+        cycle: u64,
+    },
 }
 
 /// An [`Mcu`] driven by the simulation loop; optionally logging the

@@ -13,7 +13,12 @@ pub enum CliError {
     Usage(String),
     /// An output could not be written.
     #[error("{path}: cannot write: {reason}")]
-    Write { path: String, reason: String },
+    Write {
+        /// The output's path (`stdout` for `-`).
+        path: String,
+        /// The I/O error.
+        reason: String,
+    },
     /// Any other input error, already formatted as `file:place: reason`.
     #[error("{0}")]
     Input(String),

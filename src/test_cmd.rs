@@ -312,6 +312,39 @@ pub(crate) fn profiled_run<T>(
     Ok((*profile, t))
 }
 
+/// How one scenario run ended: what `picsim test` prints as its line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioReport {
+    /// The chip's cycle at the end of the run.
+    pub cycle: u64,
+    /// The simulated time at the end of the run, in seconds.
+    pub seconds: f64,
+    /// The report line, exactly as `picsim test` prints it (`PASS ...` or
+    /// `FAIL path: step N (line L) ...`).
+    pub line: String,
+    /// Every step passed.
+    pub passed: bool,
+}
+
+/// Run the scenario file at `path` (format: `docs/scenarios.md`) as
+/// `picsim test` does, with `firmware` (HEX or ELF) in place of the
+/// scenario's own `firmware` when given. Bad input (an unreadable or
+/// malformed scenario, board or firmware) is an error; a failed
+/// expectation is a report with `passed == false`.
+pub fn run_scenario(path: &Path, firmware: Option<&Path>) -> Result<ScenarioReport, CliError> {
+    let firmware = firmware
+        .map(|fw| Ok::<_, CliError>((fw.to_path_buf(), crate::load_firmware(fw)?)))
+        .transpose()?;
+    let (p, board) = prepare(path, firmware.as_ref())?;
+    let o = execute(&p, board, false);
+    Ok(ScenarioReport {
+        cycle: o.cycle,
+        seconds: o.seconds(),
+        line: report_line(&p, &o),
+        passed: o.passed(),
+    })
+}
+
 /// [`execute`], with a panic turned into an outcome.
 fn execute_caught(p: &Prepared, board: BoardSpec, profile: bool) -> Outcome {
     let cps = board.cycles_per_second();

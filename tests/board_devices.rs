@@ -4,10 +4,7 @@
 //! (with and without contact bounce), an analog source into the ADC, an
 //! LED, a pull-up on the open-drain RA4, and the LCD.
 
-#[path = "../src/chip.rs"]
-mod chip;
-
-use chip::McuChip;
+use picsim::chip::{self, McuChip};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, McuOptions};
 use picsim_firmware_asm::asm::{assemble_str, AsmOptions};
