@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use picsim_firmware_asm::ann::{self, TrainConfig};
 
-use crate::error::{parse_number, CliError};
+use crate::error::CliError;
 use crate::input::{self, MAX_FILE};
 use crate::out::{errln, out, outln};
 use crate::output;
@@ -33,15 +33,15 @@ pub struct BuildArgs {
     pub output: PathBuf,
     /// Train a network with this many hidden units on Table 4.1 instead of
     /// reading weights (with --seed).
-    #[arg(long, conflicts_with = "weights")]
-    pub hidden: Option<String>,
+    #[arg(long, conflicts_with = "weights", value_parser = clap::value_parser!(u16).range(1..=16))]
+    pub hidden: Option<u16>,
     /// Seed of the trained network's initial weights (with --hidden;
     /// decimal or 0x...).
-    #[arg(long, conflicts_with = "weights")]
-    pub seed: Option<String>,
+    #[arg(long, conflicts_with = "weights", value_parser = crate::args::number)]
+    pub seed: Option<u64>,
     /// The firmware's ADC threshold th (1..255; the paper's 95).
-    #[arg(long, value_name = "TH")]
-    pub threshold: Option<String>,
+    #[arg(long, value_name = "TH", value_parser = clap::value_parser!(u8).range(1..))]
+    pub threshold: Option<u8>,
     /// A firmware variant: `paper` (the default), `rules` (the rule-table
     /// baseline) or `robust` (see `picsim ann report`).
     #[arg(long, value_name = "NAME", conflicts_with_all = ["weights", "hidden", "seed"])]
@@ -58,14 +58,14 @@ pub struct TrainArgs {
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// Hidden units.
-    #[arg(long, default_value = "2")]
-    pub hidden: String,
+    #[arg(long, default_value = "2", value_parser = clap::value_parser!(u16).range(1..=16))]
+    pub hidden: u16,
     /// Seed of the initial weights (decimal or 0x...).
-    #[arg(long)]
-    pub seed: Option<String>,
+    #[arg(long, value_parser = crate::args::number)]
+    pub seed: Option<u64>,
     /// Training epochs.
-    #[arg(long, default_value = "4000")]
-    pub epochs: String,
+    #[arg(long, default_value = "4000", value_parser = crate::args::number)]
+    pub epochs: u64,
 }
 
 /// Run an `ann` subcommand.
@@ -109,15 +109,11 @@ fn build(a: &BuildArgs) -> Result<(), CliError> {
     if a.variant.is_none() {
         let text = if a.hidden.is_some() || a.seed.is_some() {
             let mut cfg = TrainConfig::default();
-            if let Some(h) = &a.hidden {
-                let h = parse_number("--hidden", h)?;
-                if !(1..=16).contains(&h) {
-                    return Err(CliError::Usage(format!("--hidden: {h} is outside 1..16")));
-                }
-                cfg.hidden = h as usize;
+            if let Some(h) = a.hidden {
+                cfg.hidden = usize::from(h);
             }
-            if let Some(s) = &a.seed {
-                cfg.seed = parse_number("--seed", s)?;
+            if let Some(s) = a.seed {
+                cfg.seed = s;
             }
             ann::write_weights(&ann::train(&cfg))
         } else {
@@ -125,14 +121,8 @@ fn build(a: &BuildArgs) -> Result<(), CliError> {
         };
         v.decider = picsim_firmware_asm::variant::Decider::Ann(text);
     }
-    if let Some(t) = &a.threshold {
-        let th = parse_number("--threshold", t)?;
-        if !(1..=255).contains(&th) {
-            return Err(CliError::Usage(format!(
-                "--threshold: {th} is outside 1..255"
-            )));
-        }
-        v.threshold = th as u8;
+    if let Some(th) = a.threshold {
+        v.threshold = th;
     }
     let built = picsim_firmware_asm::variant::build_variant(&v)
         .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
@@ -178,16 +168,10 @@ pub fn budget_warning(words: u64) -> Option<String> {
 
 fn train(a: &TrainArgs) -> Result<(), CliError> {
     let mut cfg = TrainConfig::default();
-    let hidden = parse_number("--hidden", &a.hidden)?;
-    if !(1..=16).contains(&hidden) {
-        return Err(CliError::Usage(format!(
-            "--hidden: {hidden} is outside 1..16"
-        )));
-    }
-    cfg.hidden = hidden as usize;
-    cfg.epochs = parse_number("--epochs", &a.epochs)? as usize;
-    if let Some(s) = &a.seed {
-        cfg.seed = parse_number("--seed", s)?;
+    cfg.hidden = usize::from(a.hidden);
+    cfg.epochs = a.epochs as usize;
+    if let Some(s) = a.seed {
+        cfg.seed = s;
     }
     if let Some(csv) = &a.csv {
         let text = input::read_text(csv, "CSV", MAX_FILE, |e| {

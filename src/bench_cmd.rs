@@ -27,7 +27,7 @@ use picsim_emulator::{Mcu, McuOptions};
 use picsim_peripherals::{builtin_maze, Board, Simulation};
 
 use crate::chip::McuChip;
-use crate::error::{parse_number, CliError};
+use crate::error::CliError;
 use crate::out::outln;
 
 /// Shortest CPU time that is reported (/proc counts in 10 ms ticks).
@@ -40,8 +40,8 @@ const PERIPH_HEX: &str = include_str!("../benches/data/periph.hex");
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
     /// Cycles for loop.hex and periph.hex.
-    #[arg(long, default_value = "100000000")]
-    cycles: String,
+    #[arg(long, default_value = "100000000", value_parser = crate::args::number)]
+    cycles: u64,
     /// Built-in maze of the maze row.
     #[arg(long, default_value = "m1")]
     maze: String,
@@ -165,12 +165,10 @@ fn maze_run(image: &Image, maze: &str, repeat: u32) -> Result<(u64, f64, String,
     let mut out = (0, 0.0, String::new());
     for _ in 0..repeat.max(1) {
         let m = builtin_maze(maze)
-            .ok_or_else(|| CliError::Usage(format!("--maze: '{maze}' is not a built-in maze")))?
-            .map_err(|e| CliError::Input(e.to_string()))?;
+            .ok_or_else(|| CliError::Usage(format!("--maze: '{maze}' is not a built-in maze")))??;
         let board = Board::default();
         let mcu = crate::world::board_mcu(image, &board);
-        let mut sim = Simulation::new(McuChip::new(mcu), board, m, 0)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        let mut sim = Simulation::new(McuChip::new(mcu), board, m, 0)?;
         sim.set_recording(false);
         let (s, took) = measure(|| sim.run(), false);
         out = (s.cycles, s.seconds, s.outcome.to_string());
@@ -321,11 +319,10 @@ fn mcps(cycles: u64, t: f64) -> f64 {
 
 /// Run the benchmark and print the figures.
 pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
-    let cycles = parse_number("--cycles", &a.cycles)?;
+    let cycles = a.cycles;
     let loop_img = load_hex("loop.hex", LOOP_HEX)?;
     let periph_img = load_hex("periph.hex", PERIPH_HEX)?;
-    let fw = picsim_firmware_asm::firmware::build_default()
-        .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))?;
+    let fw = picsim_firmware_asm::firmware::build_default()?;
     let mut rows = Vec::new();
     let (c, t) = bare(&loop_img, cycles, a.repeat);
     rows.push(Row {

@@ -31,8 +31,7 @@ pub fn load_board(spec: &str) -> Result<(BoardSpec, String), CliError> {
         let text = crate::input::read_text(path, "board", board_file::MAX_BOARD_BYTES, |e| {
             CliError::Input(format!("{spec}: {e}"))
         })?;
-        let b = BoardSpec::parse(&path.display().to_string(), &text)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        let b = BoardSpec::parse(&path.display().to_string(), &text)?;
         let name = path
             .file_name()
             .map_or(spec.into(), |n| n.to_string_lossy().into_owned());
@@ -42,10 +41,7 @@ pub fn load_board(spec: &str) -> Result<(BoardSpec, String), CliError> {
         ));
     }
     match board_file::builtin(spec) {
-        Some(b) => Ok((
-            b.map_err(|e| CliError::Input(e.to_string()))?,
-            spec.to_string(),
-        )),
+        Some(b) => Ok((b?, spec.to_string())),
         None => Err(CliError::Usage(format!(
             "--board: '{spec}' is neither a file nor a built-in board ({})",
             board_file::BUILTIN

@@ -48,9 +48,7 @@ pub fn run(a: &BudgetArgs) -> Result<ExitCode, CliError> {
             Some(p.clone()),
         ),
         None => (
-            firmware::build_default()
-                .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))?
-                .image,
+            firmware::build_default()?.image,
             "built-in firmware".to_string(),
             None,
         ),
@@ -130,8 +128,7 @@ fn read_budget(a: &BudgetArgs) -> Result<(BudgetFile, BoardFn), CliError> {
             (
                 b,
                 Box::new(|| {
-                    BoardSpec::parse("robot.board.toml", ROBOT_BOARD)
-                        .map_err(|e| CliError::Input(e.to_string()))
+                    BoardSpec::parse("robot.board.toml", ROBOT_BOARD).map_err(CliError::from)
                 }),
             )
         }

@@ -120,7 +120,6 @@ pub struct BudgetFile {
 }
 
 fn int(t: &Table, key: &str) -> Result<Option<u64>, CliError> {
-    let bad = |e: picsim_peripherals::BoardError| CliError::Input(e.to_string());
     match t.get(key) {
         None => Ok(None),
         Some(Item {
@@ -128,12 +127,16 @@ fn int(t: &Table, key: &str) -> Result<Option<u64>, CliError> {
             line,
         }) => {
             if *n < 0 {
-                Err(bad(t.error_at(*line, key, format!("{n} is negative"))))
+                Err(CliError::from(t.error_at(
+                    *line,
+                    key,
+                    format!("{n} is negative"),
+                )))
             } else {
                 Ok(Some(*n as u64))
             }
         }
-        Some(Item { line, .. }) => Err(bad(t.error_at(
+        Some(Item { line, .. }) => Err(CliError::from(t.error_at(
             *line,
             key,
             "expected a whole number of cycles, bytes or levels",
@@ -141,14 +144,10 @@ fn int(t: &Table, key: &str) -> Result<Option<u64>, CliError> {
     }
 }
 
-fn conv(e: picsim_peripherals::BoardError) -> CliError {
-    CliError::Input(e.to_string())
-}
-
 impl BudgetFile {
     /// Parse the text of budget file `name`.
     pub fn parse(name: &str, text: &str) -> Result<BudgetFile, CliError> {
-        let root = toml_file::parse(name, text).map_err(conv)?;
+        let root = toml_file::parse(name, text)?;
         let mut figures = Vec::new();
         for k in FIGURES {
             if let Some(v) = int(&root, k)? {
@@ -162,7 +161,7 @@ impl BudgetFile {
                 .position(|(e, _)| e == k)
                 .unwrap_or(usize::MAX)
         });
-        let run = match root.table_opt("run").map_err(conv)? {
+        let run = match root.table_opt("run")? {
             None => RunSpec {
                 board: None,
                 cycles: None,
@@ -172,62 +171,65 @@ impl BudgetFile {
             },
             Some(t) => {
                 let r = RunSpec {
-                    board: t.str_opt("board").map_err(conv)?.map(String::from),
+                    board: t.str_opt("board")?.map(String::from),
                     cycles: int(t, "cycles")?,
-                    time: t.str_opt("time").map_err(conv)?.map(String::from),
-                    until: t.str_opt("until").map_err(conv)?.map(String::from),
+                    time: t.str_opt("time")?.map(String::from),
+                    until: t.str_opt("until")?.map(String::from),
                     until_count: int(t, "until_count")?.unwrap_or(1).max(1),
                 };
                 if let Some(s) = &r.time {
                     picsim_peripherals::duration::Duration::parse(s)
-                        .map_err(|m| conv(t.error("time", m)))?;
+                        .map_err(|m| CliError::from(t.error("time", m)))?;
                 }
                 if r.cycles.is_some() && r.time.is_some() {
-                    return Err(conv(t.error("time", "give `cycles` or `time`, not both")));
+                    return Err(CliError::from(
+                        t.error("time", "give `cycles` or `time`, not both"),
+                    ));
                 }
-                t.finish("known: board, cycles, time, until, until_count")
-                    .map_err(conv)?;
+                t.finish("known: board, cycles, time, until, until_count")?;
                 r
             }
         };
         let mut timed = Vec::new();
         for (section, is_span) in [("routine", false), ("span", true)] {
-            for t in root.tables(section).map_err(conv)? {
+            for t in root.tables(section)? {
                 let (target, default_name) = if is_span {
-                    let from = t.str("from").map_err(conv)?.to_string();
-                    let to = t.str("to").map_err(conv)?.to_string();
+                    let from = t.str("from")?.to_string();
+                    let to = t.str("to")?.to_string();
                     let n = format!("{from}..{to}");
                     (Target::Span(from, to), n)
                 } else {
-                    let n = t.str("name").map_err(conv)?.to_string();
+                    let n = t.str("name")?.to_string();
                     (Target::Routine(n.clone()), n)
                 };
-                let key = t.str_opt("key").map_err(conv)?.map(String::from);
-                let interrupts = t.bool_opt("interrupts").map_err(conv)?.unwrap_or(true);
-                let inputs = match t.table_opt("inputs").map_err(conv)? {
+                let key = t.str_opt("key")?.map(String::from);
+                let interrupts = t.bool_opt("interrupts")?.unwrap_or(true);
+                let inputs = match t.table_opt("inputs")? {
                     None => None,
                     Some(i) if !is_span => {
                         let byte = |k: &str| -> Result<u8, CliError> {
-                            let v =
-                                int(i, k)?.ok_or_else(|| conv(i.error(k, "missing (required)")))?;
+                            let v = int(i, k)?
+                                .ok_or_else(|| CliError::from(i.error(k, "missing (required)")))?;
                             u8::try_from(v).map_err(|_| {
-                                conv(i.error(k, format!("{v} is not a byte (0..=255)")))
+                                CliError::from(i.error(k, format!("{v} is not a byte (0..=255)")))
                             })
                         };
                         let inp = Inputs {
-                            symbol: i.str("symbol").map_err(conv)?.to_string(),
+                            symbol: i.str("symbol")?.to_string(),
                             from: byte("from")?,
                             to: byte("to")?,
                             cycles: int(i, "cycles")?.unwrap_or(1_000_000),
                         };
                         if inp.from > inp.to {
-                            return Err(conv(i.error("to", "below `from`")));
+                            return Err(CliError::from(i.error("to", "below `from`")));
                         }
-                        i.finish("known: symbol, from, to, cycles").map_err(conv)?;
+                        i.finish("known: symbol, from, to, cycles")?;
                         Some(inp)
                     }
                     Some(_) => {
-                        return Err(conv(t.error("inputs", "only a [[routine]] takes inputs")))
+                        return Err(CliError::from(
+                            t.error("inputs", "only a [[routine]] takes inputs"),
+                        ))
                     }
                 };
                 let mut n = 0;
@@ -246,13 +248,13 @@ impl BudgetFile {
                     }
                 }
                 if n == 0 {
-                    return Err(conv(t.error(
+                    return Err(CliError::from(t.error(
                         "worst",
                         "no limit: give `worst`, `mean` or `total` (cycles)",
                     )));
                 }
                 if n > 1 && key.is_some() {
-                    return Err(conv(t.error(
+                    return Err(CliError::from(t.error(
                         "key",
                         "one `key` names one limit: give one of worst, mean, total",
                     )));
@@ -261,15 +263,13 @@ impl BudgetFile {
                     "known: from, to, key, worst, mean, total, interrupts"
                 } else {
                     "known: name, key, worst, mean, total, interrupts, inputs"
-                })
-                .map_err(conv)?;
+                })?;
             }
         }
         root.finish(&format!(
             "known: {}, [run], [[routine]], [[span]]",
             FIGURES.join(", ")
-        ))
-        .map_err(conv)?;
+        ))?;
         if figures.is_empty() && timed.is_empty() {
             return Err(CliError::Input(format!("{name}: no limits")));
         }

@@ -9,12 +9,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::{parse_number, CliError};
+use crate::error::CliError;
 use crate::out::{self, errln, outln};
 use crate::VERSION;
 use crate::{
-    ann_cmd, asm_cmd, bare, bench_cmd, board_run, budget_cmd, coverage, dap, debug, disasm_cmd,
-    input, link_cmd, maze_cmd, output, paper_cmd, state_file, sweep, test_cmd, trace_diff, world,
+    ann_cmd, args, asm_cmd, bare, bench_cmd, board_run, budget_cmd, coverage, dap, debug,
+    disasm_cmd, input, link_cmd, maze_cmd, output, paper_cmd, state_file, sweep, test_cmd,
+    trace_diff, world,
 };
 
 /// The exit codes, for `--help`.
@@ -129,12 +130,12 @@ struct RunArgs {
     /// Run the bare chip for this many instruction cycles [default: 5000].
     /// A two-cycle instruction that starts on the last cycle ends one
     /// cycle after the limit.
-    #[arg(long)]
-    cycles: Option<String>,
+    #[arg(long, value_parser = args::number, conflicts_with = "max_time")]
+    cycles: Option<u64>,
     /// Oscillator frequency in Hz [default: the board's, 20 MHz without
     /// a board].
-    #[arg(long)]
-    clock: Option<String>,
+    #[arg(long, value_parser = args::clock_hz)]
+    clock: Option<u32>,
     /// Write the instruction trace (format: docs/traces.md) to FILE or `-`.
     /// A maze run needs a window (--to).
     #[arg(long, value_name = "FILE|-")]
@@ -144,11 +145,11 @@ struct RunArgs {
     #[arg(long, value_name = "REG,...")]
     trace_regs: Option<String>,
     /// First cycle of the instruction trace window.
-    #[arg(long)]
-    from: Option<String>,
+    #[arg(long, value_parser = args::number)]
+    from: Option<u64>,
     /// End (exclusive) of the instruction trace window.
-    #[arg(long)]
-    to: Option<String>,
+    #[arg(long, value_parser = args::number)]
+    to: Option<u64>,
     /// Print the final state (V and D records) after the run.
     #[arg(long)]
     dump: bool,
@@ -169,14 +170,14 @@ struct RunArgs {
     /// Maze runs: seed for sensor noise and timing jitter [default: 0].
     /// It changes nothing when both are 0, as on the default board: give
     /// --noise or a board with jitter.
-    #[arg(long)]
-    seed: Option<String>,
+    #[arg(long, value_parser = args::number)]
+    seed: Option<u64>,
     /// Maze runs: sensor noise, standard deviation in mV (default: the board's, 0).
-    #[arg(long, value_name = "MV")]
-    noise: Option<String>,
+    #[arg(long, value_name = "MV", value_parser = args::noise_mv)]
+    noise: Option<f64>,
     /// Simulated-time limit in seconds (bare runs: instead of --cycles).
-    #[arg(long)]
-    max_time: Option<String>,
+    #[arg(long, value_parser = args::seconds)]
+    max_time: Option<f64>,
     /// Maze runs: write every line the chip sent on the UART to FILE or
     /// `-`; bare runs: every byte the USART transmitted.
     #[arg(long, value_name = "FILE|-")]
@@ -194,7 +195,7 @@ struct RunArgs {
     vcd: Option<String>,
     /// Registers shown in the VCD as 8-bit signals: addresses, SFR names
     /// or data symbols, comma-separated.
-    #[arg(long, value_name = "REG,...")]
+    #[arg(long, value_name = "REG,...", requires = "vcd")]
     vcd_regs: Option<String>,
     /// Maze runs: write an SVG plot of the run.
     #[arg(long, value_name = "FILE|-")]
@@ -215,18 +216,18 @@ struct RunArgs {
     profile: Option<String>,
     /// At the end, write the state to FILE (a state file: docs/debugger.md;
     /// on a board, its devices' lines too), for --load-state.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["trace", "vcd"])]
     save_state: Option<String>,
     /// Start from the state in FILE (saved by --save-state or the
     /// debugger's `snapshot save`), for the same firmware and --board;
     /// --cycles and the trace window still count from power-on.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["trace", "vcd"])]
     load_state: Option<PathBuf>,
     /// The family member to run (bare and board runs): pic16f873a,
     /// pic16f874a, pic16f876a or pic16f877a [default: pic16f877a]
     /// (docs/chip.md).
-    #[arg(long, value_name = "PART")]
-    chip: Option<String>,
+    #[arg(long, value_name = "PART", value_parser = args::part)]
+    chip: Option<picsim_emulator::Part>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -424,13 +425,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
 }
 
 fn run(a: RunArgs) -> Result<ExitCode, CliError> {
-    let clock = parse_number("--clock", a.clock.as_deref().unwrap_or("20000000"))?;
-    if !(1..=40_000_000).contains(&clock) {
-        return Err(CliError::Usage(format!(
-            "--clock: {clock} Hz is outside 1 Hz..40 MHz"
-        )));
-    }
-    let part = parse_chip(a.chip.as_deref())?;
+    let clock = u64::from(a.clock.unwrap_or(20_000_000));
+    let part = a.chip.unwrap_or(picsim_emulator::Part::Pic16f877a);
     if a.maze.is_some() || a.firmware.is_none() {
         if part != picsim_emulator::Part::Pic16f877a {
             return Err(CliError::Usage(format!(
@@ -453,18 +449,7 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
             "run: {name} is for maze runs (--maze): the bare chip has no robot"
         )));
     }
-    if a.cycles.is_some() && a.max_time.is_some() {
-        return Err(CliError::Usage(
-            "run: give --cycles or --max-time, not both".into(),
-        ));
-    }
     one_stdout(&a)?;
-    if (a.save_state.is_some() || a.load_state.is_some()) && (a.trace.is_some() || a.vcd.is_some())
-    {
-        return Err(CliError::Usage(
-            "run: --save-state and --load-state do not go with --trace or --vcd".into(),
-        ));
-    }
     let state_board = a.board.clone().unwrap_or_else(|| "bare".to_string());
     let board = a.board.as_deref().map(board_run::load_board).transpose()?;
     // The board's clock, unless --clock is given.
@@ -490,12 +475,9 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
-        cycles: match (&a.cycles, &a.max_time) {
-            (Some(c), _) => parse_number("--cycles", c)?,
-            (None, Some(t)) => {
-                let s = parse_seconds("--max-time", t)?;
-                (s * clock as f64 / 4.0).round() as u64
-            }
+        cycles: match (a.cycles, a.max_time) {
+            (Some(c), _) => c,
+            (None, Some(s)) => (s * clock as f64 / 4.0).round() as u64,
             (None, None) => bare::DEFAULT_CYCLES,
         },
         clock_hz: clock as u32,
@@ -571,16 +553,6 @@ fn one_stdout(a: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A number of seconds (`--max-time 2.5`).
-fn parse_seconds(what: &str, s: &str) -> Result<f64, CliError> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && (0.0..=1e7).contains(&v) => Ok(v),
-        _ => Err(CliError::Usage(format!(
-            "{what}: '{s}' is not a number of seconds in 0..=1e7"
-        ))),
-    }
-}
-
 fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
     if a.cycles.is_some() || a.dump || !a.stop_at.is_empty() {
         let why = if a.maze.is_some() {
@@ -631,37 +603,16 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
                 .unwrap_or_default(),
         ),
         None => (
-            picsim_firmware_asm::firmware::build_default()
-                .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))?
-                .image,
+            picsim_firmware_asm::firmware::build_default()?.image,
             "built-in".to_string(),
         ),
     };
     let maze = a.maze.as_deref().unwrap_or("m1");
-    let max_time = a
-        .max_time
-        .as_deref()
-        .map(|s| {
-            s.parse::<f64>()
-                .ok()
-                .filter(|t| t.is_finite() && *t > 0.0)
-                .ok_or_else(|| {
-                    CliError::Usage(format!(
-                        "--max-time: '{s}' is not a positive number of seconds"
-                    ))
-                })
-        })
-        .transpose()?;
-    let noise_mv = a
-        .noise
-        .as_deref()
-        .map(|s| {
-            s.parse::<f64>()
-                .ok()
-                .filter(|v| (0.0..=10_000.0).contains(v))
-                .ok_or_else(|| CliError::Usage(format!("--noise: '{s}' is not 0..10000 mV")))
-        })
-        .transpose()?;
+    if a.max_time == Some(0.0) {
+        return Err(CliError::Usage(
+            "--max-time: a maze run needs a positive number of seconds".into(),
+        ));
+    }
     let clock_hz = a.clock.is_some().then_some(clock);
     let (trace_regs, from, to) = insn_trace_window(&a, &image)?;
     let regs = vcd_regs(&a, &image)?;
@@ -699,25 +650,12 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
         outputs,
         maze,
         board: a.board.as_deref(),
-        seed: parse_number("--seed", a.seed.as_deref().unwrap_or("0"))?,
-        noise_mv,
-        max_time,
+        seed: a.seed.unwrap_or(0),
+        noise_mv: a.noise,
+        max_time: a.max_time,
         uart: a.uart.as_deref(),
         clock_hz,
     })
-}
-
-/// `--chip`: the family member (default PIC16F877A).
-fn parse_chip(s: Option<&str>) -> Result<picsim_emulator::Part, CliError> {
-    match s {
-        None => Ok(picsim_emulator::Part::Pic16f877a),
-        Some(s) => picsim_emulator::Part::from_name(s).ok_or_else(|| {
-            CliError::Usage(format!(
-                "--chip: '{s}' is not one of {}",
-                picsim_emulator::Part::names()
-            ))
-        }),
-    }
 }
 
 /// `--trace-regs`, `--from` and `--to` of the instruction trace.
@@ -729,9 +667,6 @@ fn vcd_regs(
     let Some(text) = &a.vcd_regs else {
         return Ok(Vec::new());
     };
-    if a.vcd.is_none() {
-        return Err(CliError::Usage("run: --vcd-regs needs --vcd".into()));
-    }
     let addrs = bare::parse_regs(text, image)?;
     let names = text.split(',').map(str::trim).filter(|t| !t.is_empty());
     Ok(names.map(String::from).zip(addrs).collect())
@@ -745,16 +680,7 @@ fn insn_trace_window(
         Some(r) => bare::parse_regs(r, image)?,
         None => Vec::new(),
     };
-    let cycle = |what: &str, v: &Option<String>, default: u64| {
-        v.as_deref()
-            .map(|s| parse_number(what, s))
-            .transpose()
-            .map(|v| v.unwrap_or(default))
-    };
-    let (from, to) = (
-        cycle("--from", &a.from, 0)?,
-        cycle("--to", &a.to, u64::MAX)?,
-    );
+    let (from, to) = (a.from.unwrap_or(0), a.to.unwrap_or(u64::MAX));
     if from >= to {
         return Err(CliError::Usage(format!(
             "--from {from} --to {to}: the instruction trace window is empty"

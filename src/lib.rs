@@ -40,6 +40,7 @@
 #![warn(missing_docs)]
 
 mod ann_cmd;
+mod args;
 mod asm_cmd;
 mod bare;
 mod bench_cmd;
@@ -106,7 +107,7 @@ pub fn load_firmware(path: &Path) -> Result<Image, CliError> {
 pub fn builtin_firmware() -> Result<Image, CliError> {
     picsim_firmware_asm::firmware::build_default()
         .map(|b| b.image)
-        .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))
+        .map_err(CliError::from)
 }
 
 /// A robot run ready to go: `image` on the chip of the robot's board
@@ -124,6 +125,5 @@ pub fn maze_simulation(
     let (board, _) = load_board(board)?;
     let (maze, _) = load_maze(maze)?;
     let mcu = board_mcu(image, &board);
-    Simulation::new(McuChip::new(mcu), board, maze, seed)
-        .map_err(|e| CliError::Input(e.to_string()))
+    Simulation::new(McuChip::new(mcu), board, maze, seed).map_err(CliError::from)
 }

@@ -43,8 +43,8 @@ pub struct GenFlags {
 #[derive(clap::Args, Debug)]
 pub struct GenArgs {
     /// The seed (decimal or 0x...): the same seed gives the same maze.
-    #[arg(long)]
-    pub seed: String,
+    #[arg(long, value_parser = crate::args::number)]
+    pub seed: u64,
     /// Write the maze here instead of standard output.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
@@ -143,8 +143,7 @@ pub fn generated_text(flags: &GenFlags, seed: u64, k: u64) -> Result<String, Cli
 pub fn run(cmd: &MazeCommand) -> Result<(), CliError> {
     match cmd {
         MazeCommand::Gen(a) => {
-            let seed = parse_number("--seed", &a.seed)?;
-            let (mut o, dead) = a.flags.options(seed)?;
+            let (mut o, dead) = a.flags.options(a.seed)?;
             o.dead_end = match dead {
                 DeadEnds::None => false,
                 DeadEnds::All => true,

@@ -105,7 +105,7 @@ fn verdict(ok: bool, t: &mut Tally, section: &'static str) -> &'static str {
 fn built_in() -> Result<Image, CliError> {
     firmware::build_default()
         .map(|b| b.image)
-        .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))
+        .map_err(CliError::from)
 }
 
 /// A maze run of `image` in the built-in maze `maze` on the default board,
@@ -117,12 +117,9 @@ fn maze_run(
     until: impl Fn(&Simulation<McuChip>) -> bool,
 ) -> Result<(Summary, Simulation<McuChip>), CliError> {
     let board = Board::default();
-    let m = builtin_maze(maze)
-        .expect("a built-in maze")
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let m = builtin_maze(maze).expect("a built-in maze")?;
     let mcu = crate::world::board_mcu(image, &board);
-    let mut sim = Simulation::new(McuChip::new(mcu), board, m, 0)
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let mut sim = Simulation::new(McuChip::new(mcu), board, m, 0)?;
     loop {
         let ended = sim
             .events()

@@ -728,9 +728,7 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
             format!("variant {v}"),
         ),
         (None, None) => (
-            picsim_firmware_asm::firmware::build_default()
-                .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))?
-                .image,
+            picsim_firmware_asm::firmware::build_default()?.image,
             "built-in".to_string(),
         ),
     };
@@ -786,8 +784,7 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
             return Err(CliError::Usage(format!("--mazes: '{s}' given twice")));
         }
         let (m, _) = crate::world::load_maze(s)?;
-        m.check_start(&board.robot.footprint)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        m.check_start(&board.robot.footprint)?;
         mazes.push((s.clone(), m));
     }
     let mut generator = None;
@@ -812,9 +809,8 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
                 return Err(CliError::Usage(format!("--mazes: '{name}' given twice")));
             }
             let text = crate::maze_cmd::generated_text(&a.gen, seed, k)?;
-            let m = Maze::parse(&name, &text).map_err(|e| CliError::Input(e.to_string()))?;
-            m.check_start(&board.robot.footprint)
-                .map_err(|e| CliError::Input(e.to_string()))?;
+            let m = Maze::parse(&name, &text)?;
+            m.check_start(&board.robot.footprint)?;
             mazes.push((name.clone(), m));
             specs.push(name);
         }

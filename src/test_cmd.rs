@@ -76,21 +76,19 @@ struct Prepared {
 /// built-in board; two copies (the second to try the `set` steps on).
 fn load_board(sc: &Scenario, dir: &Path) -> Result<(BoardSpec, BoardSpec, String), CliError> {
     let spot = &sc.board;
-    let bad = |m: String| CliError::Input(sc.error(spot.line, "board", m).to_string());
+    let bad = |m: String| CliError::from(sc.error(spot.line, "board", m));
     let file = dir.join(&spot.value);
     if file.is_file() {
         let text = input::read_text(&file, "board", MAX_BOARD_BYTES, |e| {
             bad(format!("{}: cannot read: {e}", file.display()))
         })?;
         let name = file.display().to_string();
-        let parse = || BoardSpec::parse(&name, &text).map_err(|e| CliError::Input(e.to_string()));
+        let parse = || BoardSpec::parse(&name, &text).map_err(CliError::from);
         return Ok((parse()?, parse()?, spot.value.clone()));
     }
     if let Some(r) = board_file::builtin(&spot.value) {
-        let a = r.map_err(|e| CliError::Input(e.to_string()))?;
-        let b = board_file::builtin(&spot.value)
-            .expect("still built in")
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        let a = r?;
+        let b = board_file::builtin(&spot.value).expect("still built in")?;
         return Ok((a, b, spot.value.clone()));
     }
     let builtins: Vec<&str> = board_file::BUILTIN.iter().map(|(n, _, _)| *n).collect();
@@ -125,7 +123,7 @@ fn prepare(
     let text = input::read_text(path, "scenario", MAX_SCENARIO_BYTES, |e| {
         CliError::Input(format!("{shown}: cannot read: {e}"))
     })?;
-    let sc = scenario::parse(&shown, &text).map_err(|e| CliError::Input(e.to_string()))?;
+    let sc = scenario::parse(&shown, &text)?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let image = match (firmware, &sc.firmware) {
         (Some((_, image)), _) => image.clone(),
@@ -133,24 +131,18 @@ fn prepare(
             let fw = dir.join(&spot.value);
             input::load_image(&fw)
                 .and_then(|i| input::with_symbols_beside(&fw, i))
-                .map_err(|e| {
-                    CliError::Input(sc.error(spot.line, "firmware", e.to_string()).to_string())
-                })?
+                .map_err(|e| CliError::from(sc.error(spot.line, "firmware", e.to_string())))?
         }
         (None, None) => {
-            return Err(CliError::Input(
-                sc.error(
-                    1,
-                    "firmware",
-                    "missing (required unless --firmware is given)",
-                )
-                .to_string(),
-            ))
+            return Err(CliError::from(sc.error(
+                1,
+                "firmware",
+                "missing (required unless --firmware is given)",
+            )))
         }
     };
     let (board, scratch, board_name) = load_board(&sc, dir)?;
-    let ops = scenario::resolve(&sc, &board, &board_name, scratch, &image)
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let ops = scenario::resolve(&sc, &board, &board_name, scratch, &image)?;
     let script = Arc::new(Script::new(&shown, &sc, ops));
     let p = Prepared {
         path: shown,

@@ -86,7 +86,7 @@ pub fn load_maze(spec: &str) -> Result<(Maze, String), CliError> {
             .find(|b| b.0 == spec)
             .map(|b| b.2)
             .unwrap_or_default();
-        let maze = m.map_err(|e| CliError::Input(e.to_string()))?;
+        let maze = m?;
         return Ok((
             maze,
             format!("{spec} fnv64={:016X}", fnv64(text.as_bytes())),
@@ -106,8 +106,7 @@ pub fn load_maze(spec: &str) -> Result<(Maze, String), CliError> {
     let text = input::read_text(path, "maze", MAX_FILE, |e| {
         CliError::Input(format!("{spec}: {e}"))
     })?;
-    let maze = Maze::parse(&path.display().to_string(), &text)
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let maze = Maze::parse(&path.display().to_string(), &text)?;
     Ok((
         maze,
         format!("{} fnv64={:016X}", file_name(path), fnv64(text.as_bytes())),
@@ -124,8 +123,7 @@ pub fn load_board(spec: &str) -> Result<(Board, String), CliError> {
     let text = input::read_text(path, "board", MAX_FILE, |e| {
         CliError::Input(format!("{}: {e}", path.display()))
     })?;
-    let board = Board::parse(&path.display().to_string(), &text)
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let board = Board::parse(&path.display().to_string(), &text)?;
     Ok((
         board,
         format!("{} fnv64={:016X}", file_name(path), fnv64(text.as_bytes())),
@@ -231,8 +229,7 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
     chip.keep_edges = vcd_sink.is_some();
     let geometry = board.robot.clone();
     let clock = board.clock_hz;
-    let mut sim =
-        Simulation::new(chip, board, maze, w.seed).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut sim = Simulation::new(chip, board, maze, w.seed)?;
     let sampled = vcd_sink.is_some() || svg_sink.is_some() || html_sink.is_some();
     sim.set_recording(trace_sink.is_some() || sampled);
     if let Some(t) = w.max_time {

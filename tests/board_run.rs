@@ -277,6 +277,6 @@ fn the_vcd_shows_named_registers() {
         "vcd-regs-alone",
         &[("fw.hex", &std::fs::read(s.path("fw.hex")).unwrap())],
         &["run", "fw.hex", "--vcd-regs", "PORTB"],
-        "picsim: error: run: --vcd-regs needs --vcd",
+        "picsim: error: the following required arguments were not provided: --vcd <FILE|-> (see `picsim run --help`)",
     );
 }

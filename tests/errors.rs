@@ -302,7 +302,7 @@ fn cli_cycles_not_a_number() {
         "cli_cycles",
         &[("f.hex", hex.as_bytes())],
         &with_trace(&["run", "f.hex", "--cycles", "abc"]),
-        "picsim: error: --cycles: 'abc' is not a number",
+        "picsim: error: invalid value 'abc' for '--cycles <CYCLES>': not a number (decimal, 0x1F or 1Fh) (see `picsim run --help`)",
     );
 }
 
@@ -335,7 +335,7 @@ fn cli_clock_out_of_range() {
         "cli_clock",
         &[("f.hex", hex.as_bytes())],
         &with_trace(&["run", "f.hex", "--clock", "0"]),
-        "picsim: error: --clock: 0 Hz is outside 1 Hz..40 MHz",
+        "picsim: error: invalid value '0' for '--clock <CLOCK>': 0 Hz is outside 1 Hz..40 MHz (see `picsim run --help`)",
     );
 }
 
@@ -695,7 +695,7 @@ fn cli_maze_options_on_the_bare_chip_are_refused() {
         "cli_bare_both_limits",
         &[("f.hex", hex.as_bytes())],
         &["run", "f.hex", "--cycles", "100", "--max-time", "1"],
-        "picsim: error: run: give --cycles or --max-time, not both",
+        "picsim: error: the argument '--cycles <CYCLES>' cannot be used with '--max-time <MAX_TIME>' (see `picsim run --help`)",
     );
 }
 
