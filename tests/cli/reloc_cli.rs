@@ -3,9 +3,7 @@
 //! HEX gplink writes; bad objects and scripts are one line naming the file
 //! and place, exit 2, and nothing is written.
 
-mod common;
-
-use common::{picsim, Scratch};
+use crate::common::{picsim, Scratch};
 
 const PROJECT: &str = "firmware-asm/tests/reloc/p03";
 

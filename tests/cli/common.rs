@@ -1,11 +1,12 @@
-//! Helpers shared by the test binaries that run the built `picsim` on files
-//! in a scratch directory (`tests/errors.rs`, `tests/faults.rs`).
+//! Helpers shared by the modules of this test binary that run the built
+//! `picsim` on files in a scratch directory (`errors`, `faults`, ...).
 
 #![allow(dead_code)]
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The `picsim` binary under test.
 pub const BIN: &str = env!("CARGO_BIN_EXE_picsim");
@@ -16,9 +17,14 @@ pub struct Scratch {
 }
 
 impl Scratch {
-    /// A fresh directory named after the test binary's process and `name`.
+    /// A fresh directory named after the test binary's process, a count
+    /// of the scratch directories made so far (the modules of this binary
+    /// share the process and may reuse a `name`) and `name`.
     pub fn new(name: &str, files: &[(&str, &[u8])]) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("picsim-test-{}-{name}", std::process::id()));
+        static MADE: AtomicUsize = AtomicUsize::new(0);
+        let n = MADE.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("picsim-test-{}-{n}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         for (f, data) in files {

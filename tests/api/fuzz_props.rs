@@ -67,7 +67,7 @@ proptest! {
         cut in any::<prop::sample::Index>(),
         truncate in any::<bool>(),
     ) {
-        let mut elf = include_bytes!("../fuzz/corpus/elf/alu_flags.elf").to_vec();
+        let mut elf = include_bytes!("../../fuzz/corpus/elf/alu_flags.elf").to_vec();
         for (i, v) in muts {
             let k = i.index(elf.len());
             elf[k] = v;

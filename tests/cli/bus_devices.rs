@@ -4,12 +4,10 @@
 //! `i2c_slave` (the MSSP as a slave to the scripted `i2c_master`) pass; broken variants fail where they should; bad device-output names
 //! and bad device keys are one line, exit 2.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::{bin, Scratch};
+use crate::common::{bin, Scratch};
 
 const EXAMPLES: [&str; 4] = ["sr595", "i2c_eeprom", "i2c_rtc", "i2c_slave"];
 

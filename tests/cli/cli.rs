@@ -2,9 +2,7 @@
 //! documents that are not errors. (Bad input is in tests/errors.rs.) Each
 //! test runs the built binary, or `$PICSIM_TEST_BIN`.
 
-mod common;
-
-use common::{picsim, picsim_out, Scratch};
+use crate::common::{picsim, picsim_out, Scratch};
 
 /// The root of the repository.
 fn root() -> std::path::PathBuf {

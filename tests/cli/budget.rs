@@ -3,9 +3,7 @@
 //! of another firmware passes, and fails with exit 1 naming the limit;
 //! bad budget files are one line naming the file and line (exit 2).
 
-mod common;
-
-use common::{check, picsim, picsim_out, Scratch};
+use crate::common::{check, picsim, picsim_out, Scratch};
 use picsim_firmware_asm::firmware;
 
 fn root() -> std::path::PathBuf {

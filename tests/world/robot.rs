@@ -103,7 +103,7 @@ fn ann_build_output_runs_m1_to_the_goal_and_passes_its_budget() {
     // ... and fails when a limit is tightened below the measured figure.
     // (The committed budget with ann_forward's worst case one cycle under
     // the measured figure, beside a copy of its board.)
-    let committed = include_str!("../firmware-asm/budget/robot.budget");
+    let committed = include_str!("../../firmware-asm/budget/robot.budget");
     assert!(committed.contains("worst = 560\n"));
     let tight = dir.join("tight.budget");
     std::fs::write(
@@ -113,7 +113,7 @@ fn ann_build_output_runs_m1_to_the_goal_and_passes_its_budget() {
     .unwrap();
     std::fs::write(
         dir.join("robot.board.toml"),
-        include_str!("../firmware-asm/budget/robot.board.toml"),
+        include_str!("../../firmware-asm/budget/robot.board.toml"),
     )
     .unwrap();
     let o = picsim(&[

@@ -3,12 +3,10 @@
 //! picsim's own `--cod` output, a HEX with its COD beside it, and a gpasm
 //! COD whose source path was too long for the format (63 bytes kept).
 
-mod common;
-
-use common::{picsim_out, Scratch};
+use crate::common::{picsim_out, Scratch};
 use std::process::Command;
 
-const PROG: &str = include_str!("debugger/prog.asm");
+const PROG: &str = include_str!("../debugger/prog.asm");
 
 fn have_gpasm() -> bool {
     Command::new("gpasm")

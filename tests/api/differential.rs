@@ -10,15 +10,8 @@
 //! without them the test prints a skip note and passes. The full run is
 //! `cargo run --release --manifest-path tools/difftest/Cargo.toml -- --count 5000 --seed 1`.
 
-#[allow(dead_code)]
-#[path = "../tools/difftest/src/compare.rs"]
-mod compare;
-#[allow(dead_code)]
-#[path = "../tools/difftest/src/gen.rs"]
-mod gen;
-#[allow(dead_code)]
-#[path = "../tools/difftest/src/runner.rs"]
-mod runner;
+use crate::gen;
+use crate::runner;
 
 use std::path::Path;
 

@@ -3,16 +3,12 @@
 //! against forward runs (bare, on a scenario's board, and on random
 //! programs), and bad input.
 
-mod common;
-
-use common::{picsim_out, Scratch};
+use crate::common::{picsim_out, Scratch};
 use proptest::prelude::*;
 
-#[allow(dead_code)]
-#[path = "../tools/difftest/src/gen.rs"]
-mod gen;
+use crate::gen;
 
-const PROG: &str = include_str!("debugger/prog.asm");
+const PROG: &str = include_str!("../debugger/prog.asm");
 
 /// A scratch directory with `src` assembled to prog.hex + prog.elf.
 fn assembled(name: &str, src: &str) -> Scratch {
@@ -542,10 +538,10 @@ fn reverse_commands_with_a_scenario_equal_forward_runs() {
 /// and the whole machine of the forward run.
 #[test]
 fn reverse_stepi_on_a_stepper_board() {
-    let s = assembled("rev-stepper", include_str!("debugger/stepper.asm"));
+    let s = assembled("rev-stepper", include_str!("../debugger/stepper.asm"));
     std::fs::write(
         s.path("b.toml"),
-        include_str!("debugger/stepper.board.toml"),
+        include_str!("../debugger/stepper.board.toml"),
     )
     .unwrap();
     let board = ["--board", "b.toml", "--snapshot-interval", "4096"];

@@ -3,11 +3,9 @@
 //! scenarios, and the tools that read the files (`lcov`, `genhtml`,
 //! `callgrind_annotate`), skipped with a note when not installed.
 
-mod common;
-
 use std::process::Command;
 
-use common::{check, picsim, Scratch};
+use crate::common::{check, picsim, Scratch};
 
 /// The repository's root.
 fn root() -> std::path::PathBuf {

@@ -5,12 +5,10 @@
 //! of the output, `--firmware`, the JUnit report, and the examples in
 //! `examples/`.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::{bin, listing, Scratch};
+use crate::common::{bin, listing, Scratch};
 
 /// The header every test firmware starts with (20 MHz, HS).
 const HEADER: &str = "    list p=16f877a, r=dec\n    #include <p16f877a.inc>\n    __CONFIG _HS_OSC & _WDT_OFF & _PWRTE_OFF & _LVP_OFF & _BODEN_OFF\n\n";

@@ -10,8 +10,6 @@
 //! and the exit code. Tests that need root (device nodes, tmpfs mounts) print
 //! a note and pass when they cannot set up their fault.
 
-mod common;
-
 use std::fs::File;
 use std::io::Read;
 use std::os::unix::fs::{FileTypeExt, MetadataExt};
@@ -19,7 +17,7 @@ use std::path::Path;
 use std::process::{Child, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{command, good_hex, listing, Scratch};
+use crate::common::{self, command, good_hex, listing, Scratch};
 
 /// The exit code of a command whose stdout reader went away.
 const EXIT_BROKEN_PIPE: i32 = 141;

@@ -4,9 +4,7 @@
 //! byte offset), and leaves no output file behind. The README's "Input
 //! errors" table lists the same cases.
 
-mod common;
-
-use common::{check, good_hex, picsim, picsim_out, rec, Scratch};
+use crate::common::{check, good_hex, picsim, picsim_out, rec, Scratch};
 
 /// A minimal ELF32 header (52 bytes) with the given e_machine.
 fn elf_header(machine: u16) -> Vec<u8> {

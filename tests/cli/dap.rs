@@ -5,18 +5,16 @@
 //! continue, stopped, stackTrace, scopes, variables, stepping, stepBack,
 //! reverseContinue, pause, disconnect) with its values, and bad input.
 
-mod common;
-
 use std::io::{BufRead, BufReader, Read, Write};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use common::{bin, picsim_out, Scratch};
+use crate::common::{bin, picsim_out, Scratch};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 
-const PROG: &str = include_str!("debugger/prog.asm");
+const PROG: &str = include_str!("../debugger/prog.asm");
 
 /// The line of `prog.asm` whose text (trimmed) is `text`.
 fn line_of(text: &str) -> u64 {

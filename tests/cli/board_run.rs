@@ -3,9 +3,7 @@
 //! --max-time, --uart, --trace, --vcd and chip warnings work for every
 //! firmware; bad boards are one-line errors.
 
-mod common;
-
-use common::{check, picsim_out, Scratch};
+use crate::common::{check, picsim_out, Scratch};
 
 const HEADER: &str = "    list p=16f877a, r=dec\n    #include <p16f877a.inc>\n    __CONFIG _XT_OSC & _WDT_OFF & _PWRTE_OFF & _LVP_OFF & _BODEN_OFF\n";
 

@@ -6,16 +6,12 @@
 //! the bare chip, on a board and with a scenario's steps running; board
 //! runs of `picsim run`); bad files are one line, exit 2.
 
-mod common;
-
-use common::{picsim_out, Scratch};
+use crate::common::{picsim_out, Scratch};
 use proptest::prelude::*;
 
-#[allow(dead_code)]
-#[path = "../tools/difftest/src/gen.rs"]
-mod gen;
+use crate::gen;
 
-const PROG: &str = include_str!("debugger/prog.asm");
+const PROG: &str = include_str!("../debugger/prog.asm");
 
 /// Sleeps until the watchdog wakes it (SLEEP continues after a WDT
 /// wake-up), counting wake-ups, with TMR1 counting while awake.
@@ -310,8 +306,8 @@ fn debugger_snapshot_on_a_scenario_board() {
 
 /// A stepper on PORTB<3:0> stepped one full step every ~3 ms, and an LED
 /// on RD0 lit on the first coil.
-const STEPPER: &str = include_str!("debugger/stepper.asm");
-const STEPPER_BOARD: &str = include_str!("debugger/stepper.board.toml");
+const STEPPER: &str = include_str!("../debugger/stepper.asm");
+const STEPPER_BOARD: &str = include_str!("../debugger/stepper.board.toml");
 
 /// `picsim run --board` saves and loads states: the continued run gives
 /// the uninterrupted run's dump and board report (the stepper's position,
