@@ -2,7 +2,7 @@
 //! N`, other headers ignored, each line ending in CRLF or LF) and a blank
 //! line, then N bytes of JSON. Total: any byte stream gives frames, bad
 //! frames (no length, too long, not JSON) or the end, never a panic
-//! (`tests/dap.rs` feeds it garbage).
+//! (`tests/cli/dap.rs` feeds it garbage).
 
 use std::io::{self, BufRead, Read, Write};
 

@@ -1,5 +1,5 @@
 //! The command line as a newcomer meets it (#22): outputs, summaries and
-//! documents that are not errors. (Bad input is in tests/errors.rs.) Each
+//! documents that are not errors. (Bad input is in tests/cli/errors.rs.) Each
 //! test runs the built binary, or `$PICSIM_TEST_BIN`.
 
 use crate::common::{picsim, picsim_out, Scratch};

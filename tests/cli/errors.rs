@@ -670,7 +670,7 @@ fn cli_maze_instruction_trace_needs_a_window() {
 
 /// #22 point 5 / #14 point 5: options of the robot's world are refused
 /// on the bare chip, by name (--board, --uart, --max-time, --trace and
-/// --vcd apply to it: tests/board_run.rs).
+/// --vcd apply to it: tests/cli/board_run.rs).
 #[test]
 fn cli_maze_options_on_the_bare_chip_are_refused() {
     let hex = good_hex();

@@ -7,7 +7,7 @@
 //! leaves NEW under the target directory. Re-record every golden trace with
 //!
 //! ```text
-//! PICSIM_BLESS=1 cargo test -p picsim --test golden
+//! PICSIM_BLESS=1 cargo test -p picsim --test cli golden::
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -88,7 +88,7 @@ fn check(name: &str, new: &Path) {
     }
     let Ok(want) = std::fs::read(&golden) else {
         panic!(
-            "{}: no golden trace; record it with `PICSIM_BLESS=1 cargo test -p picsim --test golden` (new trace: {})",
+            "{}: no golden trace; record it with `PICSIM_BLESS=1 cargo test -p picsim --test cli golden::` (new trace: {})",
             golden.display(),
             new.display()
         );
@@ -102,7 +102,7 @@ fn check(name: &str, new: &Path) {
             &new.display().to_string(),
         ]);
         panic!(
-            "{name}: the trace differs from {} (new trace kept at {}; bless with PICSIM_BLESS=1 cargo test -p picsim --test golden)\n{}{}",
+            "{name}: the trace differs from {} (new trace kept at {}; bless with PICSIM_BLESS=1 cargo test -p picsim --test cli golden::)\n{}{}",
             golden.display(),
             new.display(),
             String::from_utf8_lossy(&o.stdout),

@@ -197,7 +197,7 @@ fn ours_vs_gpsim(name: &str, regs: &str) -> (Option<i32>, String) {
 
 #[test]
 fn instruction_traces_ours_against_gpsim() {
-    // computed_goto agrees record for record (tests/oracle.rs).
+    // computed_goto agrees record for record (tests/api/oracle.rs).
     let (code, out) = ours_vs_gpsim("computed_goto", "0x70,0x71");
     assert!(code == Some(0) || code == Some(1), "{out}");
     if code == Some(1) {
