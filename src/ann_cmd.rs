@@ -167,9 +167,11 @@ pub fn budget_warning(words: u64) -> Option<String> {
 }
 
 fn train(a: &TrainArgs) -> Result<(), CliError> {
-    let mut cfg = TrainConfig::default();
-    cfg.hidden = usize::from(a.hidden);
-    cfg.epochs = a.epochs as usize;
+    let mut cfg = TrainConfig {
+        hidden: usize::from(a.hidden),
+        epochs: a.epochs as usize,
+        ..TrainConfig::default()
+    };
     if let Some(s) = a.seed {
         cfg.seed = s;
     }
