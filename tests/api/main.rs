@@ -2,11 +2,13 @@
 //! generic devices through the library's `McuChip` (`board_devices`),
 //! the emulator against gpsim (`oracle`, `differential`; skipped with a
 //! note when gputils/gpsim are absent) and short property tests of the
-//! fuzz targets (`fuzz_props`). Test data: `tests/oracle`.
+//! fuzz targets (`fuzz_props`); the library's API as a user calls it
+//! (`library`). Test data: `tests/oracle`.
 
 mod board_devices;
 mod differential;
 mod fuzz_props;
+mod library;
 mod oracle;
 
 /// The gpsim differential's generator, trace comparison and runner
