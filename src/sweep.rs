@@ -101,8 +101,8 @@ struct RunArgs {
     #[arg(long, default_value = "0..10")]
     seeds: String,
     /// Worker threads (default and most: the number of CPUs, or of runs if fewer).
-    #[arg(long)]
-    jobs: Option<usize>,
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: Option<u16>,
     /// Sensor noise, standard deviation in mV (default: the board's).
     #[arg(long, value_name = "MV")]
     noise: Option<f64>,
@@ -728,9 +728,7 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
             format!("variant {v}"),
         ),
         (None, None) => (
-            picsim_firmware_asm::firmware::build_default()
-                .map_err(|e| CliError::Input(format!("built-in firmware: {e}")))?
-                .image,
+            picsim_firmware_asm::firmware::build_default()?.image,
             "built-in".to_string(),
         ),
     };
@@ -786,8 +784,7 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
             return Err(CliError::Usage(format!("--mazes: '{s}' given twice")));
         }
         let (m, _) = crate::world::load_maze(s)?;
-        m.check_start(&board.robot.footprint)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        m.check_start(&board.robot.footprint)?;
         mazes.push((s.clone(), m));
     }
     let mut generator = None;
@@ -812,9 +809,8 @@ fn setup(a: &RunArgs) -> Result<(Setup, Config), CliError> {
                 return Err(CliError::Usage(format!("--mazes: '{name}' given twice")));
             }
             let text = crate::maze_cmd::generated_text(&a.gen, seed, k)?;
-            let m = Maze::parse(&name, &text).map_err(|e| CliError::Input(e.to_string()))?;
-            m.check_start(&board.robot.footprint)
-                .map_err(|e| CliError::Input(e.to_string()))?;
+            let m = Maze::parse(&name, &text)?;
+            m.check_start(&board.robot.footprint)?;
             mazes.push((name.clone(), m));
             specs.push(name);
         }
@@ -887,8 +883,7 @@ fn sweep(a: &RunArgs) -> Result<ExitCode, CliError> {
     // hundred thousand of them take minutes to start).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cap = combos.len().min(cores).max(1);
-    let jobs = match a.jobs {
-        Some(0) => return Err(CliError::Usage("--jobs: must be at least 1".into())),
+    let jobs = match a.jobs.map(usize::from) {
         Some(j) if j > cap => {
             let n = combos.len();
             errln!(

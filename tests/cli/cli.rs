@@ -1,10 +1,8 @@
 //! The command line as a newcomer meets it (#22): outputs, summaries and
-//! documents that are not errors. (Bad input is in tests/errors.rs.) Each
+//! documents that are not errors. (Bad input is in tests/cli/errors.rs.) Each
 //! test runs the built binary, or `$PICSIM_TEST_BIN`.
 
-mod common;
-
-use common::{picsim, picsim_out, Scratch};
+use crate::common::{picsim, picsim_out, Scratch};
 
 /// The root of the repository.
 fn root() -> std::path::PathBuf {

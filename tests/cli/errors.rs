@@ -4,9 +4,7 @@
 //! byte offset), and leaves no output file behind. The README's "Input
 //! errors" table lists the same cases.
 
-mod common;
-
-use common::{check, good_hex, picsim, picsim_out, rec, Scratch};
+use crate::common::{check, good_hex, picsim, picsim_out, rec, Scratch};
 
 /// A minimal ELF32 header (52 bytes) with the given e_machine.
 fn elf_header(machine: u16) -> Vec<u8> {
@@ -302,7 +300,7 @@ fn cli_cycles_not_a_number() {
         "cli_cycles",
         &[("f.hex", hex.as_bytes())],
         &with_trace(&["run", "f.hex", "--cycles", "abc"]),
-        "picsim: error: --cycles: 'abc' is not a number",
+        "picsim: error: invalid value 'abc' for '--cycles <CYCLES>': not a number (decimal, 0x1F or 1Fh) (see `picsim run --help`)",
     );
 }
 
@@ -335,7 +333,7 @@ fn cli_clock_out_of_range() {
         "cli_clock",
         &[("f.hex", hex.as_bytes())],
         &with_trace(&["run", "f.hex", "--clock", "0"]),
-        "picsim: error: --clock: 0 Hz is outside 1 Hz..40 MHz",
+        "picsim: error: invalid value '0' for '--clock <CLOCK>': 0 Hz is outside 1 Hz..40 MHz (see `picsim run --help`)",
     );
 }
 
@@ -672,7 +670,7 @@ fn cli_maze_instruction_trace_needs_a_window() {
 
 /// #22 point 5 / #14 point 5: options of the robot's world are refused
 /// on the bare chip, by name (--board, --uart, --max-time, --trace and
-/// --vcd apply to it: tests/board_run.rs).
+/// --vcd apply to it: tests/cli/board_run.rs).
 #[test]
 fn cli_maze_options_on_the_bare_chip_are_refused() {
     let hex = good_hex();
@@ -695,7 +693,7 @@ fn cli_maze_options_on_the_bare_chip_are_refused() {
         "cli_bare_both_limits",
         &[("f.hex", hex.as_bytes())],
         &["run", "f.hex", "--cycles", "100", "--max-time", "1"],
-        "picsim: error: run: give --cycles or --max-time, not both",
+        "picsim: error: the argument '--cycles <CYCLES>' cannot be used with '--max-time <MAX_TIME>' (see `picsim run --help`)",
     );
 }
 

@@ -3,9 +3,7 @@
 //! --max-time, --uart, --trace, --vcd and chip warnings work for every
 //! firmware; bad boards are one-line errors.
 
-mod common;
-
-use common::{check, picsim_out, Scratch};
+use crate::common::{check, picsim_out, Scratch};
 
 const HEADER: &str = "    list p=16f877a, r=dec\n    #include <p16f877a.inc>\n    __CONFIG _XT_OSC & _WDT_OFF & _PWRTE_OFF & _LVP_OFF & _BODEN_OFF\n";
 
@@ -277,6 +275,6 @@ fn the_vcd_shows_named_registers() {
         "vcd-regs-alone",
         &[("fw.hex", &std::fs::read(s.path("fw.hex")).unwrap())],
         &["run", "fw.hex", "--vcd-regs", "PORTB"],
-        "picsim: error: run: --vcd-regs needs --vcd",
+        "picsim: error: the following required arguments were not provided: --vcd <FILE|-> (see `picsim run --help`)",
     );
 }
