@@ -1,7 +1,7 @@
 # Design tool for the built-in mazes (see MAZES.md): lays the corridor centre
 # line along the reference robot's path and offsets it by ±115 mm, then writes
 # src/mazes/m*.maze. Run from peripherals/: python3 tools/genmazes.py
-# tests/mazes.rs is the check that the result behaves as documented.
+# tests/world/mazes.rs is the check that the result behaves as documented.
 import math, sys
 MM = 152.4/1400
 L = 100.0

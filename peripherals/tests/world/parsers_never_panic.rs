@@ -21,6 +21,8 @@ fn maze_words() -> impl Strategy<Value = String> {
 }
 
 proptest! {
+    #![proptest_config(crate::proptest_config(256))]
+
     #[test]
     fn maze_parser_is_total(text in maze_words()) {
         if let Err(e) = Maze::parse("p", &text) {

@@ -121,7 +121,7 @@ fn trace_has_every_kind_of_event() {
 
 #[test]
 fn the_example_in_mazes_md_works() {
-    let doc = include_str!("../MAZES.md");
+    let doc = include_str!("../../MAZES.md");
     let at = doc.find("### Example").unwrap();
     let block = &doc[at..];
     let start = block.find("```text\n").unwrap() + 8;
