@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use picsim_firmware_asm::asm::{assemble_str, to_hex, AsmOptions, HexFormat};
 
-#[path = "../tests/support/bench_program.rs"]
+#[path = "../tests/asm/bench_program.rs"]
 mod bench_program;
 use bench_program::program;
 

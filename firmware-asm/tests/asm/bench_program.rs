@@ -1,5 +1,5 @@
 //! The generated benchmark program, shared by `benches/asm_bench.rs` and
-//! `tests/corpus.rs` (whose expected HEX, `tests/corpus/bench10k.hex`, comes
+//! `tests/asm/corpus.rs` (whose expected HEX, `tests/corpus/bench10k.hex`, comes
 //! from gpasm via `tests/corpus/regen.sh`).
 
 use std::fmt::Write as _;

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::{corpus, have};
 use picsim_emulator::loader::{load_bytes, load_file};
 use picsim_firmware_asm::asm::{assemble_file, AsmOptions, Image, SymbolKind};
 use picsim_firmware_asm::cod::to_cod;
@@ -32,18 +33,6 @@ fn gpasm_corpus() -> Vec<PathBuf> {
     v
 }
 
-fn corpus() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "asm"))
-        .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with("err_"))
-        .collect();
-    v.sort();
-    v
-}
-
 /// A fresh directory under the system temporary directory, removed on drop.
 struct TempDir(PathBuf);
 
@@ -60,13 +49,6 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-fn have_gpasm() -> bool {
-    Command::new("gpasm")
-        .arg("-v")
-        .output()
-        .is_ok_and(|o| o.status.success())
 }
 
 /// The corpus program without picsim's `.assert`/`.sim` lines (blanked, so
@@ -178,7 +160,7 @@ fn base(f: &str) -> &str {
 
 #[test]
 fn gpasm_cod_loads_with_its_hex_words_symbols_and_listing_lines() {
-    if !have_gpasm() {
+    if !have("gpasm") {
         eprintln!("note: gpasm not installed, skipping the gpasm COD loader check");
         return;
     }

@@ -8,20 +8,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::{corpus, have};
 use picsim_firmware_asm::asm::{assemble_file, AsmOptions, Image, SymbolKind};
 use picsim_firmware_asm::cod::to_cod;
-
-fn corpus() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "asm"))
-        .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with("err_"))
-        .collect();
-    v.sort();
-    v
-}
 
 /// What the test reads back from a COD file.
 #[derive(Debug, Default)]
@@ -196,13 +185,6 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-fn have(tool: &str) -> bool {
-    Command::new(tool)
-        .arg("-v")
-        .output()
-        .is_ok_and(|o| o.status.success())
 }
 
 /// The corpus program without picsim's `.assert`/`.sim` lines, in `dir`.

@@ -4,20 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::corpus;
 use picsim_firmware_asm::asm::{assemble_file, assemble_str, to_hex, AsmOptions, HexFormat};
 use picsim_firmware_asm::disasm::to_source;
-
-fn corpus() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "asm"))
-        .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with("err_"))
-        .collect();
-    v.sort();
-    v
-}
 
 #[test]
 fn corpus_matches_gpasm_hex() {
@@ -84,12 +73,9 @@ fn disassembly_round_trips_on_the_corpus() {
     }
 }
 
-#[path = "support/bench_program.rs"]
-mod bench_program;
-
 #[test]
 fn generated_10k_line_program_matches_gpasm_hex() {
-    let src = bench_program::program(10_000);
+    let src = crate::bench_program::program(10_000);
     let expected = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/bench10k.hex"),
     )
@@ -245,11 +231,7 @@ fn dialect_corpus_matches_gpasm_verdict_diagnostics_and_hex() {
 /// With gpasm installed, the stored results are gpasm's own (re-run live).
 #[test]
 fn dialect_corpus_expectations_are_gpasms() {
-    let ok = std::process::Command::new("gpasm")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
+    if !crate::have("gpasm") {
         eprintln!(
             "note: gpasm not found: the dialect corpus is checked against its stored results only"
         );

@@ -122,7 +122,7 @@ fn image() -> impl Strategy<Value = Image> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_config(300))]
 
     #[test]
     fn never_panics_on_garbage(lines in prop::collection::vec(line(), 0..12)) {

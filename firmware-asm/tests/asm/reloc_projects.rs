@@ -13,6 +13,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::have;
 use picsim_firmware_asm::asm::coff::{read_object, Object};
 use picsim_firmware_asm::asm::{assemble_object_str, to_hex, AsmOptions, HexFormat};
 use picsim_firmware_asm::link::{self, script, Input};
@@ -189,13 +190,6 @@ fn picsim_link_gives_gplinks_hex_from_either_objects() {
             );
         }
     }
-}
-
-fn have(tool: &str) -> bool {
-    Command::new(tool)
-        .arg("-v")
-        .output()
-        .is_ok_and(|o| o.status.success())
 }
 
 const LKR: &str = "/usr/share/gputils/lkr/16f877a_g.lkr";

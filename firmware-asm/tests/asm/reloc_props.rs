@@ -16,9 +16,9 @@ fn config(cases: u32) -> ProptestConfig {
 }
 
 const SEEDS: [&[u8]; 3] = [
-    include_bytes!("../../fuzz/corpus/coff/p01_main.o"),
-    include_bytes!("../../fuzz/corpus/coff/p05_l0.o"),
-    include_bytes!("../../fuzz/corpus/coff/idata_main.o"),
+    include_bytes!("../../../fuzz/corpus/coff/p01_main.o"),
+    include_bytes!("../../../fuzz/corpus/coff/p05_l0.o"),
+    include_bytes!("../../../fuzz/corpus/coff/idata_main.o"),
 ];
 
 fn lkr_line() -> impl Strategy<Value = String> {

@@ -7,10 +7,7 @@ use std::sync::OnceLock;
 use picsim_firmware_asm::asm::StackDepth;
 use picsim_firmware_asm::firmware::*;
 
-fn built() -> &'static Built {
-    static B: OnceLock<Built> = OnceLock::new();
-    B.get_or_init(|| build_default().expect("committed firmware builds"))
-}
+use crate::built;
 
 fn measured() -> &'static Measurements {
     static M: OnceLock<Measurements> = OnceLock::new();

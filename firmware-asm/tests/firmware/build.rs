@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 use std::process::Command;
-use std::sync::OnceLock;
 
 use picsim_emulator::image::SymbolKind;
 use picsim_emulator::loader::{load_elf, load_hex};
@@ -11,10 +10,7 @@ use picsim_firmware_asm::ann::CodegenOptions;
 use picsim_firmware_asm::asm::StackDepth;
 use picsim_firmware_asm::firmware::*;
 
-fn built() -> &'static Built {
-    static B: OnceLock<Built> = OnceLock::new();
-    B.get_or_init(|| build_default().expect("committed firmware builds"))
-}
+use crate::built;
 
 fn constant(name: &str) -> u32 {
     built()

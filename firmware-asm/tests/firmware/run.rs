@@ -17,9 +17,7 @@ const FAR_V: f64 = 0.5;
 const MS: u64 = CYCLES_PER_S / 1000;
 
 fn image() -> &'static Image {
-    static B: OnceLock<Built> = OnceLock::new();
-    &B.get_or_init(|| build_default().expect("committed firmware builds"))
-        .image
+    &crate::built().image
 }
 
 fn adc8(v: f64) -> u8 {
