@@ -7,15 +7,12 @@
 //! plain RAM, INDF, FSR and STATUS operands, skips, calls and a TMR0
 //! interrupt must leave both in the same state at every stop, with stops at
 //! every phase. (The instructions' semantics themselves are checked against
-//! the reference model in `core_model.rs`, the oracle traces and gpsim.)
+//! the reference model in `tests/core/model.rs`, the oracle traces and gpsim.)
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn::{self, *};
 use picsim_emulator::Mcu;
 use proptest::prelude::*;
-use util::*;
 
 /// The state compared after every stop.
 fn state(m: &Mcu) -> (u64, u16, u8, u8, u8, u8, Vec<u8>) {
@@ -116,7 +113,7 @@ fn chips(body: &[Insn]) -> (Mcu, Mcu) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(proptest_config(64))]
     #[test]
     fn locals_and_registers_agree_at_every_stop(
         body in (1u16..24).prop_flat_map(|n| proptest::collection::vec(insn(n), n as usize))
@@ -285,7 +282,7 @@ impl picsim_emulator::Observer for PerWord {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(proptest_config(48))]
     /// The coverage and profile counters (`profile.rs`), kept by the hot
     /// loop with the cycles of skips, PCL writes and fused counted loops
     /// added off the common path, give every word the executions and

@@ -2,12 +2,9 @@
 //! want: read-modify-write on a port whose pin levels differ from the latch,
 //! and an interrupt handler that returns with its context changed.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn::*;
 use picsim_emulator::Warning;
-use util::*;
 
 /// Port A all outputs, ADCON1 = `adcon1`, latch RA0 = 1, then `bsf PORTA,1`.
 fn rmw_program(adcon1: u8) -> Vec<picsim_emulator::isa::Insn> {

@@ -1,12 +1,9 @@
 //! One test (or a few) per instruction of the mid-range set (DS39582 §15,
 //! Table 15-2; DS33023 §29): result, destination, flags, PC and cycles.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn::{self, *};
 use picsim_emulator::{Mcu, Warning};
-use util::*;
 
 const R: u8 = 0x20; // a GPR in bank 0
 const ALL: u8 = C | DC | Z;

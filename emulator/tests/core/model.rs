@@ -2,13 +2,10 @@
 //! (FSR/INDF) against a reference model with its own memory map: bank 0/1
 //! GPRs, common RAM 0x70-0x7F shared by both banks, INDF through FSR.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Dest;
 use picsim_emulator::isa::Insn::{self, *};
 use proptest::prelude::*;
-use util::*;
 
 /// The data addresses the programs touch (canonical).
 const CELLS: [u16; 10] = [0x20, 0x21, 0x22, 0x23, 0xA0, 0xA1, 0xA2, 0xA3, 0x70, 0x71];
@@ -207,7 +204,7 @@ fn op() -> impl Strategy<Value = Vec<Insn>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(proptest_config(1000))]
 
     #[test]
     fn prop_banked_and_indirect_programs_match_the_model(

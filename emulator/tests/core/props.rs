@@ -4,14 +4,11 @@
 //! straight-line programs checked against a small independent reference
 //! model of W, RAM, C/DC/Z, PC and cycles.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn::{self, *};
 use picsim_emulator::isa::{encode, Dest};
 use picsim_emulator::Mcu;
 use proptest::prelude::*;
-use util::*;
 
 const R: u8 = 0x20;
 
@@ -204,7 +201,7 @@ fn rlf_rrf_exhaustive_nine_bit_rotation() {
 // ------------------------------------------------------------------ proptest
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(proptest_config(512))]
 
     #[test]
     fn prop_addwf_flags(a: u8, w: u8, stale in 0u8..8, d in dest()) {
@@ -519,7 +516,7 @@ fn insn() -> impl Strategy<Value = Insn> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(proptest_config(1000))]
 
     #[test]
     fn prop_random_programs_match_the_reference_model(

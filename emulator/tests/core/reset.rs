@@ -1,13 +1,10 @@
 //! Reset values of the SFRs: power-on (DS39582 Table 2-1, POR column) and
 //! the MCLR / WDT columns with TO/PD per Table 14-6 and Table 14-7.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn::*;
 use picsim_emulator::sfr;
 use picsim_emulator::{Mcu, ResetKind};
-use util::*;
 
 /// (address, name, value, mask of the defined bits: `x`/`q` bits are
 /// excluded, unimplemented `-` bits are included and must read 0).

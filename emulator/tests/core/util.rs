@@ -1,6 +1,5 @@
-//! Shared harness of the `core_*` tests (included with `#[path]`; as a test
-//! target of its own it only checks the harness itself).
-#![allow(dead_code)]
+//! Shared harness of the core tests (`crate::util`), with a check of the
+//! harness itself.
 
 use picsim_emulator::image::Image;
 use picsim_emulator::isa::{encode, Dest, Insn};
@@ -137,4 +136,20 @@ fn harness_step_runs_exactly_one_instruction() {
     assert_eq!(step_checked(&mut m), 1);
     assert_eq!(m.pc(), 5);
     assert_eq!(m.cycle(), 5);
+}
+
+/// A proptest configuration of `cases` cases whose failure seeds are kept
+/// beside the test's source file (`<module>.proptest-regressions`, e.g.
+/// `core/fast_path.proptest-regressions`), as they were when every module
+/// was a binary of its own. (Proptest's default would put them in
+/// `tests/proptest-regressions/<module>.txt`, having found `main.rs`, where
+/// the modules of different binaries would share names.)
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
+        )),
+        ..proptest::test_runner::Config::default()
+    }
 }

@@ -1,12 +1,9 @@
 //! Every one of the 16,384 program words executes (no panic) with the cycle
 //! count and PC advance DS39582 Table 15-2 gives for its instruction.
 
-#[path = "core_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::{decode, Dest, Insn};
 use picsim_emulator::{Mcu, McuOptions, ResetKind};
-use util::*;
 
 /// True when the instruction writes PCL (bank 0, f = 2 as destination).
 fn writes_pcl(insn: Insn) -> bool {
@@ -74,7 +71,7 @@ fn every_word_executes_with_table_15_2_cycles() {
                 Return | Retlw { .. } | Retfie => assert_eq!(c, 2, "{what}"),
                 _ if writes_pcl(insn) => {
                     // A taken skip that also writes PCL is the edge case of
-                    // core_insns; it cannot occur here (PCL + 1 != 0x00/0x01
+                    // tests/core/insns.rs; it cannot occur here (PCL + 1 != 0x00/0x01
                     // for these addresses).
                     assert_eq!(c, 2, "{what}");
                 }

@@ -11,8 +11,8 @@ use picsim_emulator::image::{Image, SourceLine, SymbolKind};
 use picsim_emulator::loader::{load_bytes, load_file, load_hex, LoadError};
 use proptest::prelude::*;
 
-const COD: &[u8] = include_bytes!("data/fixture.cod");
-const HEX: &str = include_str!("data/fixture.hex");
+const COD: &[u8] = include_bytes!("../data/fixture.cod");
+const HEX: &str = include_str!("../data/fixture.hex");
 
 /// Byte offsets in fixture.cod: its file name, line, map and symbol blocks.
 const FILES: usize = 5 * 512;
@@ -237,7 +237,7 @@ fn truncated_names_resolve_to_the_one_file_that_fits() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(3000))]
+    #![proptest_config(crate::proptest_config(3000))]
 
     #[test]
     fn random_bytes_never_panic(data in proptest::collection::vec(any::<u8>(), 0..2100)) {

@@ -10,7 +10,7 @@
 //! the full campaign is
 //!
 //! ```text
-//! PICSIM_PAGES_COUNT=2000 cargo test -p picsim-emulator --test gpsim_pages --release -- --nocapture
+//! PICSIM_PAGES_COUNT=2000 cargo test -p picsim-emulator --test oracle --release gpsim_pages:: -- --nocapture
 //! ```
 //!
 //! with `PICSIM_PAGES_SEED` (first seed, default 1), `PICSIM_PAGES_JOBS`
@@ -24,17 +24,12 @@
 //! `../../shared/oracle/gpsim-trace` from this crate) the gpsim tests print
 //! a note and pass; the generator tests run everywhere.
 
-/// The helpers, in `gpsim_pages/` (an inline module named after the
-/// directory, so the files resolve there).
-mod gpsim_pages {
-    pub mod compare;
-    pub mod gen;
-    pub mod hexfile;
-    pub mod rng;
-    pub mod runner;
-}
-
-use gpsim_pages::{compare, gen, runner};
+// The helpers, in `gpsim_pages/`.
+mod compare;
+mod gen;
+mod hexfile;
+mod rng;
+mod runner;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -1,14 +1,11 @@
 //! The comparators and CVRCON voltage reference (DS39582 §12, §13) through
 //! the chip: the eight CM modes, CxINV, CIS, CVREF, CMIF and its mismatch
 //! latch, the RA4/RA5 outputs, analog pins, timing and SLEEP.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::{Dest, Insn};
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, Observer, Step};
-use util::*;
 
 fn ra(bit: u8) -> Pin {
     Pin::new(Port::A, bit).unwrap()

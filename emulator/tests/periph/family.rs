@@ -1,9 +1,7 @@
 //! The PIC16F87XA family (`part.rs`): each part's RAM map, flash
 //! wrap-around, EEPROM size and pins through the chip, and the loader's
 //! refusal of code past a smaller part's flash.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::image::Image;
 use picsim_emulator::isa::{encode, Dest, Insn};
 use picsim_emulator::loader::{load_hex, load_hex_for};
@@ -11,7 +9,6 @@ use picsim_emulator::part::{Part, PARTS};
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, McuOptions};
-use util::*;
 
 fn chip_for(part: Part, insns: &[Insn]) -> Mcu {
     let mut img = Image::default();

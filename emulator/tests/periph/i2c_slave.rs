@@ -2,14 +2,11 @@
 //! open-drain RC3/SCL and RC4/SDA: the test is the bus master (pull-ups
 //! give the high level), the firmware's part is played with register
 //! accesses at exact cycles.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn;
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::Mcu;
-use util::*;
 
 const SSPIF: u8 = 0x08;
 const BF: u8 = 0x01;

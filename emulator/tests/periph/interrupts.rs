@@ -3,14 +3,11 @@
 //! instruction at t finish (1 cycle here), then two dummy cycles; the
 //! acknowledge (`Step::Interrupt`) starts at t + 1 and the first ISR
 //! instruction (0x0004) at t + 3.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn;
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, Observer, Step};
-use util::*;
 
 #[derive(Default)]
 struct Acks {

@@ -5,13 +5,10 @@
 //! periods after Q1 of the cycle following the SSPBUF write; an I²C
 //! sequence's steps fall TBRG = 2·(SSPADD + 1) Tosc apart from that same
 //! Q1. Every expectation below is a cycle number; one cycle off fails.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::pins::{Pin, PinEdge, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::Mcu;
-use util::*;
 
 const SSPIF: u8 = 0x08;
 const BCLIF: u8 = 0x08;

@@ -1,14 +1,11 @@
 //! Power-up timer, oscillator start-up timer, brown-out reset and PCON
 //! (DS39582 §14.4-14.6, Tables 14-5/14-6) through the chip: every delay to
 //! the cycle.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::image::Image;
 use picsim_emulator::isa::{encode, Insn};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, McuOptions, Observer, ResetKind, Step};
-use util::*;
 
 /// HS, WDT off, PWRT off, BOR on.
 const CFG_HS_NOPWRT: u16 = 0x3F7A;

@@ -1,10 +1,7 @@
 //! The self-checking peripheral programs in `tests/programs/` (gpasm
 //! sources, HEX committed; `programs/regen.sh` rebuilds them). Each writes 1
 //! (pass) or 0x8n (check n failed) to RAM 0x70 and parks in `done: goto done`.
-#[path = "periph_util.rs"]
-mod util;
-
-use util::*;
+use crate::util::*;
 
 const RESULT: u16 = 0x70;
 

@@ -4,9 +4,6 @@
 //! crate is built with opt-level 3 in dev). And an observer changes
 //! nothing: programs that sleep, time out the watchdog and take interrupts
 //! end every slice in the same state traced or not.
-#[path = "periph_util.rs"]
-mod util;
-
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::SFRS;
 use picsim_emulator::StopReason;
@@ -34,11 +31,11 @@ fn act() -> impl Strategy<Value = (Act, u16)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(48))]
     #[test]
     fn random_sfr_writes_never_panic(acts in prop::collection::vec(act(), 1..60), cfg in any::<u16>()) {
         // Random configuration word too (WDT, oscillator, protection bits).
-        let mut m = util::chip(&[], cfg & 0x3FFF);
+        let mut m = crate::util::chip(&[], cfg & 0x3FFF);
         m.set_external_inputs(true);
         for (a, gap) in acts {
             match a {
@@ -76,7 +73,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(32))]
     /// Random programs: whatever they write with MOVWF/BSF/..., in any bank,
     /// with SLEEP, CLRWDT and flash self-writes, nothing panics.
     #[test]
@@ -154,7 +151,7 @@ fn whole_state(m: &picsim_emulator::Mcu) -> (u64, u16, u8, bool, u8, Vec<u8>, St
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(40))]
     /// A run with an observer attached (the instruction tracer) ends every
     /// slice in exactly the state of the same run without one, for
     /// programs that sleep, clear and time out the watchdog, take
@@ -183,7 +180,7 @@ proptest! {
             img.program[0x10 + i] = Some(encode(w));
         }
         img.program[0x10 + body.len()] = Some(encode(Goto { k: 0x10 }));
-        img.config = Some(if wdt { util::CFG_HS_WDT } else { util::CFG_HS_NOWDT });
+        img.config = Some(if wdt { crate::util::CFG_HS_WDT } else { crate::util::CFG_HS_NOWDT });
         let mut plain = picsim_emulator::Mcu::new(&img, Default::default());
         let mut seen = plain.clone();
         let tracer = picsim_emulator::trace::InsnTracer::new(std::io::sink(), vec![0x20]);

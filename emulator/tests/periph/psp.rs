@@ -2,14 +2,11 @@
 //! two PORTD latches, IBF/OBF/IBOV, PSPIF and their timing after the
 //! master's strobe edges (RD = RE0, WR = RE1, CS = RE2, driven by the
 //! board at exact cycles), the bus drivers, and the 28-pin parts.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::{Dest, Insn};
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{Mcu, McuOptions, Observer, Part, Step};
-use util::*;
 
 const RD: Pin = Pin {
     port: Port::E,

@@ -1,11 +1,8 @@
 //! Timer0 (DS39582 §5), A/D converter (§11) and I/O ports (§4).
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::Warning;
-use util::*;
 
 #[test]
 fn tmr0_write_inhibits_two_cycles_at_1_to_1() {

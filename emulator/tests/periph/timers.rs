@@ -3,12 +3,9 @@
 //! as an instruction starting at that cycle would do them; the program is
 //! erased flash (1-cycle `addlw 0xff`), so `run_to` lands on exact cycles.
 
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::pins::{Pin, PinEdge, Port};
 use picsim_emulator::sfr::addr;
-use util::*;
 
 const TMR1IF: u8 = 0x01;
 const TMR2IF: u8 = 0x02;

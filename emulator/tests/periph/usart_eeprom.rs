@@ -1,11 +1,8 @@
 //! USART (DS39582 §10) and data EEPROM / flash (§3) timing.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::mcu::UsartTxByte;
 use picsim_emulator::pins::{Pin, PinEdge, Port};
 use picsim_emulator::sfr::addr;
-use util::*;
 
 const TXIF: u8 = 0x10;
 const RCIF: u8 = 0x20;

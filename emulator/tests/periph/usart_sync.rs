@@ -1,13 +1,10 @@
 //! USART synchronous mode (DS39582 §10.3 master, §10.4 slave) through the
 //! chip's pins: the test is the other end of the CK/DT pair.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::Insn;
 use picsim_emulator::pins::{Pin, PinEdge, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::Mcu;
-use util::*;
 
 const TXIF: u8 = 0x10;
 const RCIF: u8 = 0x20;

@@ -1,5 +1,4 @@
-//! Shared helpers of the `periph_*` tests (included with `#[path]`).
-#![allow(dead_code)]
+//! Shared helpers of the peripheral tests (`crate::util`).
 
 use picsim_emulator::image::Image;
 use picsim_emulator::isa::{encode, Insn};
@@ -64,4 +63,20 @@ pub fn run_program(name: &str, max: u64, result: u16) -> (Mcu, u8) {
     // `done: goto done` (or `done: clrwdt / goto done`).
     assert!(m.pc().abs_diff(pc) <= 1, "{name}: not parked in done loop");
     (m, v)
+}
+
+/// A proptest configuration of `cases` cases whose failure seeds are kept
+/// beside the test's source file (`<module>.proptest-regressions`, e.g.
+/// `periph/props.proptest-regressions`), as they were when every module
+/// was a binary of its own. (Proptest's default would put them in
+/// `tests/proptest-regressions/<module>.txt`, having found `main.rs`, where
+/// the modules of different binaries would share names.)
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
+        )),
+        ..proptest::test_runner::Config::default()
+    }
 }

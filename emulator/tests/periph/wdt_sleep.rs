@@ -1,13 +1,10 @@
 //! WDT, SLEEP, wake-up and resets against DS39582 §14.
-#[path = "periph_util.rs"]
-mod util;
-
+use crate::util::*;
 use picsim_emulator::isa::{Dest, Insn};
 use picsim_emulator::mcu::status;
 use picsim_emulator::pins::{Pin, Port};
 use picsim_emulator::sfr::addr;
 use picsim_emulator::{StopReason, Warning};
-use util::*;
 
 /// 18 ms at 5 MHz instruction clock (DS39582 param. 31, typical).
 const WDT: u64 = 90_000;
