@@ -6,9 +6,7 @@ use picsim_emulator::isa::{encode, Dest, Insn};
 use picsim_emulator::{Mcu, McuOptions, Observer, Step};
 use proptest::prelude::*;
 
-#[allow(unused_imports)]
 pub use picsim_emulator::isa::Dest::{F, W};
-#[allow(unused_imports)]
 pub use picsim_emulator::mcu::status::{C, DC, IRP, PD, RP0, RP1, TO, Z};
 pub use picsim_emulator::sfr::addr;
 
