@@ -149,7 +149,7 @@ fn elf_for_another_machine_names_the_e_machine_offset() {
 // ---- COD ----------------------------------------------------------------
 
 /// A malformed COD file is named with the byte offset of the bad field
-/// (the loader's own tests cover each field: emulator/tests/cod_loader.rs).
+/// (the loader's own tests cover each field: emulator/tests/oracle/cod_loader.rs).
 #[test]
 fn malformed_cod_names_the_offset() {
     let mut cod = vec![0u8; 512];

@@ -1,0 +1,328 @@
+//! The hot loop keeps PC, W, C/DC/Z and the bank in locals and writes them
+//! back only when something outside it runs (`exec.rs`); with an observer
+//! attached it writes them back and reloads them after every instruction.
+//! So a cached value that an instruction forgets to update from the
+//! registers (the bank after an RP0 change) is repaired at once in the
+//! observed run and stays stale in the other: random programs that mix
+//! plain RAM, INDF, FSR and STATUS operands, skips, calls and a TMR0
+//! interrupt must leave both in the same state at every stop, with stops at
+//! every phase. (The instructions' semantics themselves are checked against
+//! the reference model in `tests/core/model.rs`, the oracle traces and gpsim.)
+
+use crate::util::*;
+use picsim_emulator::isa::Insn::{self, *};
+use picsim_emulator::Mcu;
+use proptest::prelude::*;
+
+/// The state compared after every stop.
+fn state(m: &Mcu) -> (u64, u16, u8, u8, u8, u8, Vec<u8>) {
+    let ram = (0x20..0x24)
+        .chain(0xA0..0xA4)
+        .chain(0x120..0x124)
+        .chain(0x70..0x72)
+        .map(|a| m.peek(a))
+        .collect();
+    (
+        m.cycle(),
+        m.pc(),
+        m.w(),
+        m.status(),
+        m.peek(addr::FSR),
+        m.stack_depth(),
+        ram,
+    )
+}
+
+/// File operands: banked RAM, common RAM, INDF, FSR, STATUS.
+fn file() -> impl Strategy<Value = u8> {
+    prop_oneof![
+        0x20u8..0x24,
+        0x70u8..0x72,
+        Just(0x00),
+        Just(0x04),
+        Just(0x03)
+    ]
+}
+
+/// One instruction of the body; `len` bounds GOTO targets (body indexes).
+fn insn(len: u16) -> impl Strategy<Value = Insn> {
+    prop_oneof![
+        (file(), dest()).prop_map(|(f, d)| Addwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Subwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Xorwf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Movf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Incf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Rlf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Rrf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Swapf { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Decfsz { f, d }),
+        (file(), dest()).prop_map(|(f, d)| Incfsz { f, d }),
+        file().prop_map(|f| Movwf { f }),
+        file().prop_map(|f| Clrf { f }),
+        (file(), 0u8..8).prop_map(|(f, b)| Bsf { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Bcf { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Btfsc { f, b }),
+        (file(), 0u8..8).prop_map(|(f, b)| Btfss { f, b }),
+        any::<u8>().prop_map(|k| Addlw { k }),
+        any::<u8>().prop_map(|k| Sublw { k }),
+        // FSR targets: RAM in banks 0-2, common RAM, STATUS, INDF itself.
+        prop::sample::select(vec![0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00])
+            .prop_map(|k| Movlw { k }),
+        (0..len).prop_map(|t| Goto { k: BODY + 6 + t }),
+        Just(Call { k: SUB }),
+    ]
+}
+
+const BODY: u16 = 0x20;
+const SUB: u16 = 0x10;
+
+/// Reset vector, an ISR that saves and restores W and STATUS and counts
+/// TMR0 overflows in 0x7F, a subroutine, a set-up that makes TMR0 count
+/// every cycle with its interrupt on, then the body, looping.
+fn chips(body: &[Insn]) -> (Mcu, Mcu) {
+    let isr = [
+        Movwf { f: 0x7C },
+        Swapf { f: 0x03, d: W },
+        Movwf { f: 0x7D },
+        Bcf { f: 0x0B, b: 2 },
+        Incf { f: 0x7F, d: F },
+        Swapf { f: 0x7D, d: W },
+        Movwf { f: 0x03 },
+        Swapf { f: 0x7C, d: F },
+        Swapf { f: 0x7C, d: W },
+        Retfie,
+    ];
+    let sub = [Xorlw { k: 0x3C }, Retlw { k: 0x11 }];
+    let mut main = vec![
+        Bsf { f: 3, b: 5 },
+        Movlw { k: 0x08 }, // OPTION_REG: TMR0 on Tcy, prescaler to the WDT
+        Movwf { f: 0x01 },
+        Bcf { f: 3, b: 5 },
+        Movlw { k: 0xA0 }, // INTCON: GIE | T0IE
+        Movwf { f: 0x0B },
+    ];
+    main.extend_from_slice(body);
+    main.push(Goto { k: BODY + 6 });
+    let blocks: [(u16, &[Insn]); 4] = [
+        (0, &[Goto { k: BODY }]),
+        (4, &isr),
+        (SUB, &sub),
+        (BODY, &main),
+    ];
+    (chip_blocks(&blocks), chip_blocks(&blocks))
+}
+
+proptest! {
+    #![proptest_config(proptest_config(64))]
+    #[test]
+    fn locals_and_registers_agree_at_every_stop(
+        body in (1u16..24).prop_flat_map(|n| proptest::collection::vec(insn(n), n as usize))
+    ) {
+        const STRIDES: [u64; 10] = [1, 2, 3, 5, 8, 13, 21, 34, 55, 89];
+        let (mut fast, mut observed) = chips(&body);
+        let mut seen = Count::default();
+        let mut limit = 0;
+        for i in 0..400 {
+            limit += STRIDES[i % STRIDES.len()] + (i / STRIDES.len()) as u64 % 3;
+            fast.run_until(limit);
+            observed.run_until_with(limit, &mut seen);
+            prop_assert_eq!(state(&fast), state(&observed), "at limit {}", limit);
+        }
+        prop_assert!(seen.insns > 1000);
+    }
+}
+
+#[test]
+fn counted_loops_stop_like_single_steps() {
+    // DECFSZ f,F / GOTO and INCFSZ f,F / GOTO run as one op in the fast
+    // path (`ops::fuse`). Stopped at every cycle, with the TMR0 interrupt
+    // falling between the two instructions of a pair on some turns, the
+    // chip must be where single steps take it.
+    let top = BODY + 6;
+    let body = [
+        Movlw { k: 7 },
+        Movwf { f: 0x21 },
+        Decfsz { f: 0x21, d: F },
+        Goto { k: top + 2 },
+        Movlw { k: 0xFA },
+        Movwf { f: 0x22 },
+        Incfsz { f: 0x22, d: F },
+        Goto { k: top + 6 },
+    ];
+    let (mut fast, mut observed) = chips(&body);
+    let mut seen = Count::default();
+    for limit in 1..1500 {
+        fast.run_until(limit);
+        observed.run_until_with(limit, &mut seen);
+        assert_eq!(state(&fast), state(&observed), "at limit {limit}");
+    }
+    assert!(seen.irqs >= 4, "the interrupt must land inside the loops");
+    // A breakpoint on the GOTO of a pair stops before it.
+    let (mut m, _) = chips(&body);
+    m.set_breakpoint(Some(top + 3));
+    m.run_until(1000);
+    assert_eq!((m.pc(), m.peek(0x21)), (top + 3, 6));
+}
+
+/// Run `insns` (then a tight loop) in the fast path, without an observer.
+fn run(insns: &[Insn]) -> Mcu {
+    let mut all = insns.to_vec();
+    let end = all.len() as u16;
+    all.push(Goto { k: end });
+    let mut m = chip(&all);
+    m.run_until(200);
+    assert_eq!(m.pc(), end, "the program ran to its end");
+    m
+}
+
+#[test]
+fn flags_written_through_status_are_the_ones_later_instructions_use() {
+    // MOVWF STATUS with C = 1: RLF shifts it in.
+    let m = run(&[
+        Clrf { f: 0x20 },
+        Movlw { k: C },
+        Movwf { f: 0x03 },
+        Rlf { f: 0x20, d: F },
+    ]);
+    assert_eq!(m.peek(0x20), 0x01);
+    // MOVWF STATUS with Z = 1, C = 0: BTFSC STATUS,Z does not skip, BTFSC
+    // STATUS,C does.
+    let m = run(&[
+        Movlw { k: Z },
+        Movwf { f: 0x03 },
+        Btfsc { f: 0x03, b: 2 },
+        Incf { f: 0x21, d: F },
+        Btfsc { f: 0x03, b: 0 },
+        Incf { f: 0x22, d: F },
+    ]);
+    assert_eq!((m.peek(0x21), m.peek(0x22)), (1, 0));
+    // BSF STATUS,DC (the SFR path) is seen by MOVF STATUS,W.
+    let m = run(&[
+        Clrf { f: 0x03 },
+        Bsf { f: 0x03, b: 1 },
+        Movf { f: 0x03, d: W },
+    ]);
+    assert_eq!(m.w() & (C | DC), DC);
+    // Through INDF: FSR = STATUS, MOVWF INDF sets C; RLF of 0x80 gives
+    // 0x01 with C = 1, and RLF of that into W gives 0x03.
+    let m = run(&[
+        Movlw { k: 0x03 },
+        Movwf { f: 0x04 },
+        Movlw { k: C },
+        Movwf { f: 0x00 },
+        Movlw { k: 0x80 },
+        Movwf { f: 0x23 },
+        Rlf { f: 0x23, d: F },
+        Rlf { f: 0x23, d: W },
+    ]);
+    assert_eq!((m.peek(0x23), m.w()), (0x01, 0x03));
+}
+
+#[test]
+fn status_as_destination_keeps_the_flag_rule_in_the_fast_path() {
+    // INCF STATUS,F with STATUS = 0x1B (TO, PD, C, DC... = 0x18 | 0x03):
+    // only IRP:RP1:RP0 take the result (0x1C -> RP bits 0), Z from the
+    // result (not zero: Z = 0), C and DC unchanged (DS39582 §2.2.2.1).
+    let m = run(&[
+        Movlw { k: 0x03 },
+        Movwf { f: 0x03 },
+        Incf { f: 0x03, d: F },
+        Movf { f: 0x03, d: W },
+        Movwf { f: 0x24 },
+    ]);
+    assert_eq!(m.peek(0x24) & 0xE7, 0x03, "STATUS {:02X}", m.peek(0x24));
+    // CLRF STATUS: bank 0 and Z = 1, C kept.
+    let m = run(&[
+        Bsf { f: 0x03, b: 0 },
+        Bsf { f: 0x03, b: 5 },
+        Clrf { f: 0x03 },
+        Movf { f: 0x03, d: W },
+    ]);
+    assert_eq!(m.w() & 0xE7, Z | C);
+}
+
+/// Ground truth for the counters: every instruction step an observer sees,
+/// with its cost up to the next step (an interrupt acknowledge ends it).
+#[derive(Default)]
+struct PerWord {
+    counts: Vec<u64>,
+    cycles: Vec<u64>,
+    open: std::option::Option<(u16, u64)>,
+    acks: u64,
+}
+
+impl PerWord {
+    fn close(&mut self, at: u64) {
+        if let Some((pc, start)) = self.open.take() {
+            self.cycles[pc as usize] += at - start;
+        }
+    }
+}
+
+impl picsim_emulator::Observer for PerWord {
+    fn step(&mut self, _: &Mcu, step: picsim_emulator::Step) {
+        use picsim_emulator::Step;
+        if self.counts.is_empty() {
+            self.counts = vec![0; 0x2000];
+            self.cycles = vec![0; 0x2000];
+        }
+        match step {
+            Step::Insn { cycle, pc, .. } => {
+                self.close(cycle);
+                self.counts[pc as usize] += 1;
+                self.open = Some((pc, cycle));
+            }
+            Step::Interrupt { cycle, .. } => {
+                self.close(cycle);
+                self.acks += 1;
+            }
+            Step::Sleep { .. } => {}
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(proptest_config(48))]
+    /// The coverage and profile counters (`profile.rs`), kept by the hot
+    /// loop with the cycles of skips, PCL writes and fused counted loops
+    /// added off the common path, give every word the executions and
+    /// cycles an observer sees, and the same with or without one.
+    #[test]
+    fn counters_match_the_observed_instructions(
+        body in (1u16..24).prop_flat_map(|n| proptest::collection::vec(
+            prop_oneof![
+                8 => insn(n),
+                // A counted loop's pair (fused when nothing observes it).
+                1 => Just(Decfsz { f: 0x23, d: F }),
+                // A PCL write's extra cycle: W | 0x20 lands in the body.
+                1 => Just(Movf { f: 0x02, d: W }),
+                1 => Just(Addwf { f: 0x02, d: F }),
+            ],
+            n as usize,
+        ))
+    ) {
+        let (mut fast, mut observed) = chips(&body);
+        fast.enable_profile();
+        observed.enable_profile();
+        let mut truth = PerWord::default();
+        for limit in [50u64, 333, 1000, 2500] {
+            fast.run_until(limit);
+            observed.run_until_with(limit, &mut truth);
+        }
+        truth.close(observed.cycle());
+        for m in [&fast, &observed] {
+            let p = m.profile().unwrap();
+            let flat = p.flat();
+            prop_assert_eq!(p.insns(), flat.iter().map(|w| w.count).sum::<u64>());
+            let total: u64 = flat.iter().map(|w| w.cycles).sum();
+            prop_assert_eq!(total + p.ack_cycles().0, m.cycle());
+        }
+        prop_assert_eq!(fast.cycle(), observed.cycle());
+        let (f, o) = (fast.profile().unwrap().flat(), observed.profile().unwrap().flat());
+        for a in 0..0x2000usize {
+            prop_assert_eq!((f[a].count, f[a].cycles), (o[a].count, o[a].cycles), "word {:#x} fast vs observed", a);
+            prop_assert_eq!((o[a].count, o[a].cycles), (truth.counts[a], truth.cycles[a]), "word {:#x} vs the steps", a);
+        }
+        prop_assert_eq!(observed.profile().unwrap().ack_cycles().1, truth.acks);
+    }
+}
