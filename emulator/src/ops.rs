@@ -34,7 +34,7 @@
 //! `exec.rs`) and compares test them on nearly every branch.
 
 use crate::isa::{decode, Dest, Insn};
-use crate::mcu::SPECIAL;
+use crate::mcu::Slot;
 use crate::sfr::addr;
 
 /// What an [`Op`] does. Byte-oriented kinds are named `<insn><class><dest>`
@@ -217,6 +217,11 @@ pub(crate) fn fuse(ops: &mut [Op]) {
 /// One predecoded instruction: `k` is the operand's storage slot (class B),
 /// its data address (class S) or the branch target; `f` the bit mask, the
 /// 8-bit literal or TRIS's register.
+///
+/// The hot loop indexes storage with a class B `k` unchecked: a class B op
+/// is made only by [`Op::plain`], from a [`Slot`] (in range by its type),
+/// and [`Op::new`] refuses class B kinds. The fields are written only by
+/// these constructors and by [`fuse`], which keeps the class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Op {
     pub(crate) kind: Kind,
@@ -225,8 +230,66 @@ pub(crate) struct Op {
 }
 
 impl Op {
+    /// An op without a storage operand (any kind but class B).
     pub(crate) fn new(kind: Kind, f: u8, k: u16) -> Op {
+        assert!(!kind.is_plain(), "{kind:?} takes a Slot (Op::plain)");
         Op { kind, f, k }
+    }
+
+    /// A class B op on storage slot `slot`.
+    pub(crate) fn plain(kind: Kind, f: u8, slot: Slot) -> Op {
+        assert!(kind.is_plain(), "{kind:?} is no class B kind");
+        Op {
+            kind,
+            f,
+            k: slot.get(),
+        }
+    }
+}
+
+impl Kind {
+    /// A class B kind: its `k` is a storage slot.
+    pub(crate) fn is_plain(self) -> bool {
+        use Kind::*;
+        matches!(
+            self,
+            AddwfBW
+                | AddwfBF
+                | AndwfBW
+                | AndwfBF
+                | ComfBW
+                | ComfBF
+                | DecfBW
+                | DecfBF
+                | DecfszBW
+                | DecfszBF
+                | IncfBW
+                | IncfBF
+                | IncfszBW
+                | IncfszBF
+                | IorwfBW
+                | IorwfBF
+                | MovfBW
+                | MovfBF
+                | RlfBW
+                | RlfBF
+                | RrfBW
+                | RrfBF
+                | SubwfBW
+                | SubwfBF
+                | SwapfBW
+                | SwapfBF
+                | XorwfBW
+                | XorwfBF
+                | MovwfB
+                | ClrfB
+                | BcfB
+                | BsfB
+                | BtfscB
+                | BtfssB
+                | DecfszGoto
+                | IncfszGoto
+        )
     }
 }
 
@@ -246,46 +309,53 @@ enum Access {
 }
 
 impl Maps<'_> {
-    /// `(class B, k)` for file address `f` in `bank` accessed as `access`.
-    fn operand(&self, bank: u16, f: u8, access: Access) -> (bool, u16) {
+    /// The operand for file address `f` in `bank` accessed as `access`:
+    /// its storage slot when the access is plain (class B), else the data
+    /// address for the SFR path (class S, [`INDIRECT`] for INDF).
+    fn operand(&self, bank: u16, f: u8, access: Access) -> Result<Slot, u16> {
         let a = (bank << 7) | (f & 0x7F) as u16;
         let (r, w) = (self.read[a as usize], self.write[a as usize]);
+        // A map entry is a slot exactly when it is plain storage (the SFR
+        // path's entries have `SPECIAL` set, `mcu::slot_maps_for`).
         let plain = match access {
-            Access::Read => r & SPECIAL == 0,
-            Access::Write => w & SPECIAL == 0,
-            Access::ReadWrite => r & SPECIAL == 0 && r == w,
+            Access::Read => Slot::new(r),
+            Access::Write => Slot::new(w),
+            Access::ReadWrite => Slot::new(r).filter(|_| r == w),
         };
-        match (plain, access) {
-            (false, _) if f & 0x7F == 0 => (false, INDIRECT | a),
-            (false, _) => (false, a),
-            (true, Access::Write) => (true, w),
-            (true, _) => (true, r),
+        match plain {
+            Some(slot) => Ok(slot),
+            None if f & 0x7F == 0 => Err(INDIRECT | a),
+            None => Err(a),
+        }
+    }
+
+    /// `kinds[0]` on the slot when the operand is plain, else `kinds[1]` on
+    /// the address.
+    fn op(&self, bank: u16, f: u8, access: Access, b: u8, kinds: [Kind; 2]) -> Op {
+        match self.operand(bank, f, access) {
+            Ok(slot) => Op::plain(kinds[0], b, slot),
+            Err(a) => Op::new(kinds[1], b, a),
         }
     }
 
     /// A byte-oriented operation: `kinds` are its B/W, B/F, S/W and S/F
     /// kinds.
     fn byte(&self, bank: u16, f: u8, d: Dest, kinds: [Kind; 4]) -> Op {
-        let access = if d == Dest::F {
-            Access::ReadWrite
+        if d == Dest::F {
+            self.op(bank, f, Access::ReadWrite, 0, [kinds[1], kinds[3]])
         } else {
-            Access::Read
-        };
-        let (plain, k) = self.operand(bank, f, access);
-        let i = if plain { 0 } else { 2 } + if d == Dest::F { 1 } else { 0 };
-        Op::new(kinds[i], 0, k)
+            self.op(bank, f, Access::Read, 0, [kinds[0], kinds[2]])
+        }
     }
 
     /// MOVWF/CLRF: `kinds` are the B and S kinds.
     fn store(&self, bank: u16, f: u8, kinds: [Kind; 2]) -> Op {
-        let (plain, k) = self.operand(bank, f, Access::Write);
-        Op::new(kinds[if plain { 0 } else { 1 }], 0, k)
+        self.op(bank, f, Access::Write, 0, kinds)
     }
 
     /// A bit-oriented operation on a B or S operand.
     fn bit(&self, bank: u16, f: u8, b: u8, access: Access, kinds: [Kind; 2]) -> Op {
-        let (plain, k) = self.operand(bank, f, access);
-        Op::new(kinds[if plain { 0 } else { 1 }], 1 << b, k)
+        self.op(bank, f, access, 1 << b, kinds)
     }
 }
 
@@ -358,6 +428,10 @@ pub(crate) fn predecode(word: u16, bank: u16, maps: &Maps) -> Op {
 mod tests {
     use super::*;
 
+    fn slot(i: u16) -> Slot {
+        Slot::new(i).unwrap()
+    }
+
     fn op(word: u16, bank: u16) -> Op {
         let m = crate::mcu::slot_maps();
         predecode(
@@ -398,34 +472,23 @@ mod tests {
     }
 
     #[test]
-    fn plain_slots_index_storage() {
-        // The hot loop indexes `regs` (512 bytes) with a class B `k`
-        // unchecked: every plain entry of the slot maps must be inside it.
-        let (read, write) = crate::mcu::slot_maps();
-        for s in read.iter().chain(&write) {
-            assert!(s & SPECIAL != 0 || *s < 512, "slot {s:#x}");
-        }
-        assert!(read.iter().any(|&s| s & SPECIAL == 0));
-    }
-
-    #[test]
     fn operands_resolve_per_bank() {
         // ADDWF 0x20,F in banks 0 and 1: RAM 0x020 / 0x0A0.
-        assert_eq!(op(0x07A0, 0), Op::new(Kind::AddwfBF, 0, 0x020));
-        assert_eq!(op(0x07A0, 1), Op::new(Kind::AddwfBF, 0, 0x0A0));
+        assert_eq!(op(0x07A0, 0), Op::plain(Kind::AddwfBF, 0, slot(0x020)));
+        assert_eq!(op(0x07A0, 1), Op::plain(Kind::AddwfBF, 0, slot(0x0A0)));
         // ADDWF 0x70,W in bank 3: common RAM, slot 0x070.
-        assert_eq!(op(0x0770, 3), Op::new(Kind::AddwfBW, 0, 0x070));
+        assert_eq!(op(0x0770, 3), Op::plain(Kind::AddwfBW, 0, slot(0x070)));
         // INCF FSR,F in bank 2: plain in every bank.
-        assert_eq!(op(0x0A84, 2), Op::new(Kind::IncfBF, 0, 0x004));
+        assert_eq!(op(0x0A84, 2), Op::plain(Kind::IncfBF, 0, slot(0x004)));
         // ADDWF INDF,F in bank 1: the SFR path with address 0x080.
         assert_eq!(op(0x0780, 1), Op::new(Kind::AddwfSF, 0, INDIRECT | 0x080));
         // MOVWF 0x10: T1CON (SFR path) in bank 0, RAM 0x110 in bank 2.
         assert_eq!(op(0x0090, 0), Op::new(Kind::MovwfS, 0, 0x010));
-        assert_eq!(op(0x0090, 2), Op::new(Kind::MovwfB, 0, 0x110));
+        assert_eq!(op(0x0090, 2), Op::plain(Kind::MovwfB, 0, slot(0x110)));
         // MOVF TMR1L,W takes the SFR path (a lazy counter).
         assert_eq!(op(0x080E, 0), Op::new(Kind::MovfSW, 0, 0x00E));
         // MOVF INTCON,W reads storage; MOVWF INTCON takes the SFR path.
-        assert_eq!(op(0x080B, 0), Op::new(Kind::MovfBW, 0, 0x00B));
+        assert_eq!(op(0x080B, 0), Op::plain(Kind::MovfBW, 0, slot(0x00B)));
         assert_eq!(op(0x008B, 0), Op::new(Kind::MovwfS, 0, 0x00B));
     }
 
@@ -437,7 +500,7 @@ mod tests {
         assert_eq!(op(0x1483, 0), Op::new(Kind::BsfS, 0x02, 0x003));
         // BTFSS STATUS,Z / BCF 0x25,7 in bank 1 / MOVLW 0x5A / GOTO 0x123
         assert_eq!(op(0x1D03, 0).kind, Kind::BtfssZ);
-        assert_eq!(op(0x13A5, 1), Op::new(Kind::BcfB, 0x80, 0x0A5));
+        assert_eq!(op(0x13A5, 1), Op::plain(Kind::BcfB, 0x80, slot(0x0A5)));
         assert_eq!(op(0x305A, 2), Op::new(Kind::Movlw, 0x5A, 0));
         assert_eq!(op(0x2923, 3), Op::new(Kind::Goto, 0, 0x123));
     }

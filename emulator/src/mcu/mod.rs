@@ -11,6 +11,7 @@
 //! | `schedule.rs` | `run_until`, the slow path, peripheral events |
 //! | `interrupts.rs` | the interrupt line, SLEEP and wake-up, RETFIE check |
 //! | `stack.rs` | the 8-level return stack |
+//! | `slot.rs` | [`Slot`], the storage index that is in range by construction |
 //! | `pin_watch.rs` | pin edges for the board, and the stops they cause |
 //!
 //! The instructions themselves run in `exec.rs` (the hot loop) on the
@@ -37,11 +38,13 @@ mod interrupts;
 mod memory;
 mod pin_watch;
 mod schedule;
+mod slot;
 mod stack;
 
 #[cfg(test)]
 pub(crate) use memory::slot_maps;
 pub(crate) use memory::slot_maps_for;
+pub(crate) use slot::{Slot, SLOTS};
 
 use crate::config::Config;
 use crate::image::{Image, EEPROM_BYTES, PROGRAM_WORDS};
@@ -253,7 +256,8 @@ pub struct Mcu {
     pub(crate) rmap: [u16; 512],
     /// Data address → slot for writes ([`slot_maps`]).
     pub(crate) wmap: [u16; 512],
-    pub(crate) regs: [u8; 512],
+    /// Data storage, one byte per slot ([`Slot`]).
+    pub(crate) regs: [u8; SLOTS],
     // ---- the rest ----
     /// Program memory (shared by the chip's copies until flash
     /// self-programming writes it).
@@ -332,7 +336,7 @@ impl Mcu {
             ops,
             rmap,
             wmap,
-            regs: [0; 512],
+            regs: [0; SLOTS],
             words,
             stack: [0; 8],
             sp: 0,
