@@ -35,14 +35,14 @@
 //! # Legend: what leaves the fast path
 //! | macro / arm | leaves how | why |
 //! |---|---|---|
-//! | `ram!`, `fetch!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, `page!` | never | plain RAM, the program, PCLATH |
-//! | `rd!` on an SFR with a read handler | writes `pc` and the cycle only, reloads the window | a read changes neither W nor STATUS but may move an event (RCREG, PORTB) |
-//! | `store!` / `wr!` / `wr_flagged!` on an SFR (not STATUS) | `sync!` … `resync!` | the handler may jump (PCL), add a cycle, schedule an event |
-//! | CALL / RETURN / RETLW | a call to `push`/`pop` (no sync) | stack overflow/underflow warnings only |
-//! | RETFIE, CLRWDT, SLEEP, OPTION, TRIS | `sync!` … `resync!` | GIE and the interrupt line, WDT, sleep, the mapped SFRs |
+//! | `ram!`, `fetch!`, `page!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, the class B forms of `operand!`/`result!`/`z_op!`/`cz_op!`/`c_op!`, the wrap entries (`Kind::Wrap`) | never | plain RAM, the program, PCLATH |
+//! | `rd!` (the class S `operand!`) on an SFR with a read handler | writes `pc` and the cycle only, reloads the window | a read changes neither W nor STATUS but may move an event (RCREG, PORTB) |
+//! | `store!` / `wr!` / `wr_flagged!` (the class S `result!`) / `skip_s!` on an SFR (not STATUS) | `sync!` … `resync!` | the handler may jump (PCL), add a cycle, schedule an event |
+//! | CALL / RETURN / RETLW | a call to `push`/`pop` (no sync) | stack overflow/underflow warnings only (`mcu/stack.rs`) |
+//! | RETFIE, CLRWDT, SLEEP, OPTION, TRIS | `sync!` … `resync!` | GIE and the interrupt line (`mcu/interrupts.rs`), WDT, sleep, the mapped SFRs |
 //! | an observer (`O::ACTIVE`) | `sync!`, program back, `obs.step`, `resync!` | the observer sees the chip after every instruction |
 //! | a breakpoint (`BRK` at `break_pc`, `Kind::Break`) | `sync!` and return `true` | the debugger stops before the instruction |
-//! | the window (`left <= 0`) | `sync!` and return `false` | the next event (`mcu.rs` services it) |
+//! | the window (`left <= 0`) | `sync!` and return `false` | the next event, which `Mcu::slow_path` services (`mcu/schedule.rs`) |
 //!
 //! With `PROF` the counters (`profile.rs`) are a local too: `sync!` gives
 //! them back to the chip and `resync!` takes them again.
@@ -194,9 +194,10 @@ impl Mcu {
                 *{
                     let i = $k as usize;
                     debug_assert!(i < self.regs.len());
-                    // SAFETY: a class B `k` is a storage slot of the slot
-                    // maps (`ops::Maps::operand`), all below 512, the length
-                    // of `regs`. (The mask or bounds check this skips cost
+                    // SAFETY: a class B op's `k` is a `Slot` (`Op::plain`,
+                    // the only constructor of class B ops; `Op::new`
+                    // refuses them), below `SLOTS`, the length of `regs`
+                    // (`mcu/slot.rs`). (The mask or bounds check this skips cost
                     // 0.7 host instructions per emulated cycle on loop.asm,
                     // benches/README.md.)
                     #[allow(unsafe_code)]
@@ -761,7 +762,7 @@ impl Mcu {
                     ops = std::mem::take(&mut self.ops);
                     resync!();
                     // A core stall serviced there is the instruction's, as
-                    // on the slow path (mcu.rs).
+                    // on the slow path (`mcu/schedule.rs`).
                     if PROF {
                         let stalled = now!().wrapping_sub(before);
                         if stalled != 0 {
