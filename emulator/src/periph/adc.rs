@@ -15,7 +15,7 @@
 //! | conversion in SLEEP with the RC clock, wake-up by ADIF | exact; with a Tosc clock SLEEP aborts the conversion (GO cleared, no ADIF, ADON stays set) as §11.7 says |
 
 use crate::mcu::{Mcu, ResetKind, Warning};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::pins::{Pin, Port};
 use crate::sfr::addr;
 
@@ -226,6 +226,7 @@ impl Peripheral for Adc {
         (addr::ADCON0, Path::PlainRead),
         (addr::ADCON1, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ports];
     fn write(m: &mut Mcu, a: u16, v: u8) {
         match a {
             addr::ADCON0 => m.adcon0_write(v),

@@ -15,7 +15,7 @@
 //! | Timer1 in asynchronous counter mode with compare/capture (§8: does not work) | not checked: works as if synchronised |
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{implemented, Event, Path, Peripheral};
+use crate::periph::{implemented, Event, Owner, Path, Peripheral};
 use crate::pins::{Pin, Port};
 use crate::sfr::addr;
 
@@ -261,6 +261,7 @@ impl Peripheral for [Ccp; 2] {
         (addr::CCPR2H, Path::PlainRead),
         (addr::CCP2CON, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::adc, Owner::ports, Owner::timer1, Owner::timer2];
     fn write(m: &mut Mcu, a: u16, v: u8) {
         match a {
             addr::CCPR1L => m.ccpr_write(0, false, v),

@@ -20,7 +20,7 @@
 //! or pin change, a CMCON/CVRCON write), never per instruction.
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{implemented, Path, Peripheral};
+use crate::periph::{implemented, Owner, Path, Peripheral};
 use crate::pins::{Pin, Port};
 use crate::sfr::addr;
 
@@ -205,6 +205,7 @@ impl Peripheral for Comparators {
         (addr::CMCON, Path::Handled),
         (addr::CVRCON, Path::Handled),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ports];
     fn read(m: &mut Mcu, a: u16) -> u8 {
         match a {
             addr::CMCON => m.cmcon_read(),

@@ -19,19 +19,36 @@
 //! scheduled cycle. A flag that appears a cycle after its cause needs no
 //! event of its own: `Mcu::set_bits_at`.
 //!
-//! Links between peripherals (calls of another peripheral's `Mcu`
-//! methods), by owner: Timer0 → WDT (the shared prescaler,
-//! `wdt_option_changed`); CCP → Timer1 (capture, compare, special event
-//! reset), Timer2 (PWM) and the A/D (CCP2 starts a conversion); Timer2 →
-//! CCP (PWM period) and MSSP (SPI clock TMR2/2); the core's PIR2 write →
-//! comparators (CMIF); ports → Timer0/Timer1 (external clocks), CCP
-//! (capture pins), USART (RX, CK), MSSP (SCK, SDA, SS), comparators (inputs); the
-//! PSP → ports (PORTD drivers); WDT/SLEEP → MSSP and comparators (wake-up
-//! sources).
+//! # Links between peripherals
+//! A link is one peripheral's use of another's: a call of the other's `Mcu`
+//! methods or a look at its state (`m.p.<other>`). Each [`Peripheral`]
+//! impl declares the owners it links to in [`Peripheral::LINKS`]; the
+//! table below is checked against those declarations, and the
+//! declarations against the calls in the code (the tests of this module).
+//! Not links: the core's services that every peripheral uses (`schedule`,
+//! `cancel`, `raise_flag`, `update_irq`, `push_edge`) and this module's
+//! dispatch (SFR access, events, reset, `periph_set_awake`).
+//!
+//! | owner | links to | for |
+//! |---|---|---|
+//! | core | comparator, wdt | a PIR2 write re-arms CMIF; CLRWDT and SLEEP clear the WDT, a wake-up waits for the OST and asks who can wake the chip |
+//! | timer0 | ports, wdt | T0CKI pin configuration; the prescaler shared with the WDT (`wdt_option_changed`) |
+//! | ports | ccp, comparator, mssp, timer0, timer1, usart | pin inputs: capture pins, comparator inputs and CVREF on RA2, SCK/SDA/SS, T0CKI, T1CKI/T1OSI, RX/CK |
+//! | adc | ports | analog input voltages; the analog pin configuration (ADCON1) |
+//! | timer1 | ccp | compare match and the special event reset (CCPR1/2, compare modes) |
+//! | timer2 | ccp | PWM period start |
+//! | ccp | adc, ports, timer1, timer2 | CCP2 special event starts a conversion; output pins; capture and compare on TMR1; PWM on TMR2 |
+//! | usart | ports | RC6/RC7 levels and drivers |
+//! | mssp | ports, timer2 | SCK/SDO/SDA/SCL drivers and levels; the SPI clock TMR2/2 |
+//! | eeprom | — | |
+//! | comparator | ports | input voltages, output pins, the analog pin configuration |
+//! | wdt | comparator, mssp, power, usart | the wake-up sources a SLEEP can end by |
+//! | power | comparator | the comparators follow the supply (brown-out) |
+//! | psp | ports | the PORTD drivers and pins |
 //!
 //! | module | file | fidelity |
 //! |---|---|---|
-//! | interrupts (INTCON, PIR1/2, PIE1/2) | `mcu.rs` (`update_irq`) | exact; every flag set by a modelled peripheral at its event cycle |
+//! | interrupts (INTCON, PIR1/2, PIE1/2) | `mcu/interrupts.rs` (`update_irq`) | exact; every flag set by a modelled peripheral at its event cycle |
 //! | ports A-E, RB0/INT, RB change | `ports.rs` | see its table |
 //! | Timer0 | `timer0.rs` | see its table |
 //! | Timer1 | `timer1.rs` | see its table |
@@ -77,11 +94,14 @@ pub(crate) enum Path {
 /// SFRs only. The defaults are plain storage with the SFR table's masks.
 ///
 /// Cross-peripheral links are calls of the other peripheral's `Mcu`
-/// methods; the ones that exist are listed in the table of this module's
-/// documentation.
+/// methods or looks at its state, declared in [`Peripheral::LINKS`] (see
+/// the module documentation).
 pub(crate) trait Peripheral {
     /// The SFRs it owns (canonical addresses) and how the core reaches them.
     const SFRS: &'static [(u16, Path)];
+    /// The owners whose `Mcu` methods or state this one's code uses (its
+    /// links, the table of the module documentation).
+    const LINKS: &'static [Owner] = &[];
     /// True when [`Peripheral::pins_changed`] must run after every
     /// re-derivation of the pin levels (a peripheral with pin inputs).
     const WATCHES_PINS: bool = false;
@@ -111,7 +131,7 @@ pub(crate) trait Peripheral {
 }
 
 /// The SFRs of the core: INDF, PCL, STATUS, FSR, PCLATH and the interrupt
-/// registers (`mcu.rs`, `update_irq`).
+/// registers (`mcu/interrupts.rs`, `update_irq`).
 pub(crate) struct Core;
 
 impl Peripheral for Core {
@@ -127,6 +147,7 @@ impl Peripheral for Core {
         (addr::PIE1, Path::PlainRead),
         (addr::PIE2, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::comparator, Owner::wdt];
     fn peek(m: &Mcu, a: u16) -> u8 {
         match a {
             addr::PCL => (m.pc & 0xFF) as u8,
@@ -193,6 +214,12 @@ macro_rules! peripherals {
         const DECLARED: &[(Owner, &[(u16, Path)])] = &[
             (Owner::core, <Core as Peripheral>::SFRS),
             $((Owner::$m, <$ty as Peripheral>::SFRS),)*
+        ];
+
+        /// Every owner with the owners it links to.
+        const LINKED: &[(Owner, &[Owner])] = &[
+            (Owner::core, <Core as Peripheral>::LINKS),
+            $((Owner::$m, <$ty as Peripheral>::LINKS),)*
         ];
 
         impl Mcu {
@@ -388,6 +415,33 @@ const fn is_canonical_sfr(a: u16) -> bool {
         k += 1;
     }
     false
+}
+
+// The link declarations hold at build time: no owner links to itself or
+// to `none`, none names an owner twice.
+const _: () = check_links();
+
+const fn check_links() {
+    let mut i = 0;
+    while i < LINKED.len() {
+        let (owner, links) = LINKED[i];
+        let mut j = 0;
+        while j < links.len() {
+            let l = links[j] as u8;
+            if l == owner as u8 || l == Owner::none as u8 {
+                panic!("a peripheral declares a link to itself or to no owner");
+            }
+            let mut k = j + 1;
+            while k < links.len() {
+                if links[k] as u8 == l {
+                    panic!("a peripheral declares a link twice");
+                }
+                k += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
 }
 
 /// SFRs declared [`Path::PlainRead`] by their owner, by canonical address.
@@ -588,6 +642,7 @@ mod tests {
     use super::*;
     use crate::image::Image;
     use crate::mcu::McuOptions;
+    use std::collections::{BTreeMap, BTreeSet};
 
     /// Every SFR of the table has its owner (the build checks it; this
     /// shows the table the dispatch uses), and ownership moves with the
@@ -628,6 +683,113 @@ mod tests {
                 let stored = m.regs[a as usize];
                 assert_eq!(stored & !implemented(a), 0, "{a:03X} holds {stored:02X}");
             }
+        }
+    }
+
+    /// The links table of the module documentation lists exactly the
+    /// declared [`Peripheral::LINKS`], owner by owner.
+    #[test]
+    fn links_table_matches_the_declarations() {
+        let doc = include_str!("mod.rs");
+        let mut table = BTreeMap::new();
+        let rows = doc
+            .lines()
+            .skip_while(|l| !l.starts_with("//! | owner | links to |"))
+            .skip(2)
+            .take_while(|l| l.starts_with("//! | "));
+        for row in rows {
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            let links: BTreeSet<String> = cells[2]
+                .split(", ")
+                .filter(|l| *l != "—")
+                .map(String::from)
+                .collect();
+            table.insert(cells[1].to_string(), links);
+        }
+        let declared: BTreeMap<String, BTreeSet<String>> = LINKED
+            .iter()
+            .map(|(o, ls)| {
+                (
+                    format!("{o:?}"),
+                    ls.iter().map(|l| format!("{l:?}")).collect(),
+                )
+            })
+            .collect();
+        assert_eq!(table, declared);
+    }
+
+    /// The declared links are the ones the code has: the owners whose
+    /// `Mcu` methods (a name defined in one owner's files only) a
+    /// peripheral's files call, or whose state (`.p.<owner>`) they use.
+    /// A peripheral's files are `<name>.rs` and `<name>_*.rs`; the core's
+    /// are its impl in this file and `mcu/`. The core as a target is no
+    /// link (its services are for all), nor this file's dispatch.
+    #[test]
+    fn declared_links_are_the_ones_in_the_code() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let code = |path: &std::path::Path| {
+            let text = std::fs::read_to_string(path).unwrap();
+            let end = text.find("#[cfg(test)]").unwrap_or(text.len());
+            text[..end].to_string()
+        };
+        let mut files: BTreeMap<String, String> = BTreeMap::new();
+        for e in std::fs::read_dir(dir.join("periph")).unwrap() {
+            let path = e.unwrap().path();
+            let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
+            if stem == "mod" || path.extension().is_none_or(|x| x != "rs") {
+                continue;
+            }
+            let owner = LINKED
+                .iter()
+                .map(|(o, _)| format!("{o:?}"))
+                .find(|o| stem == *o || stem.starts_with(&format!("{o}_")))
+                .unwrap_or_else(|| panic!("periph/{stem}.rs belongs to no registered peripheral"));
+            files.entry(owner).or_default().push_str(&code(&path));
+        }
+        let hub = code(&dir.join("periph/mod.rs"));
+        let core_impl = &hub[hub.find("impl Peripheral for Core").unwrap()..];
+        let mut core = core_impl[..core_impl.find("\n}\n").unwrap()].to_string();
+        for e in std::fs::read_dir(dir.join("mcu")).unwrap() {
+            core.push_str(&code(&e.unwrap().path()));
+        }
+        files.insert("core".into(), core);
+        // Words that follow `fn ` / `.` and precede `(` in `text`.
+        let idents = |text: &str, before: &str, after: &str| -> Vec<String> {
+            let mut out = Vec::new();
+            for (i, _) in text.match_indices(before) {
+                let rest = &text[i + before.len()..];
+                let n = rest
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .unwrap_or(rest.len());
+                if n > 0 && rest[n..].starts_with(after) {
+                    out.push(rest[..n].to_string());
+                }
+            }
+            out
+        };
+        let hub_fns: BTreeSet<String> = idents(&hub, "fn ", "").into_iter().collect();
+        let mut defined: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for (owner, text) in &files {
+            for f in idents(text, "fn ", "") {
+                defined.entry(f).or_default().insert(owner.clone());
+            }
+        }
+        for (owner, declared) in LINKED {
+            let owner = format!("{owner:?}");
+            let text = &files[&owner];
+            let mut used = BTreeSet::new();
+            for call in idents(text, ".", "(") {
+                if let Some(by) = defined.get(&call) {
+                    if by.len() == 1 && !hub_fns.contains(&call) {
+                        used.insert(by.first().unwrap().clone());
+                    }
+                }
+            }
+            used.extend(idents(text, ".p.", ""));
+            used.remove(&owner);
+            used.remove("core");
+            let declared: BTreeSet<String> = declared.iter().map(|l| format!("{l:?}")).collect();
+            assert_eq!(used, declared, "links of {owner}");
         }
     }
 }

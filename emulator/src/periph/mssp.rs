@@ -37,7 +37,7 @@
 //! | firmware-controlled master (1011), start/stop detection of other masters in master mode (multi-master idle detection) | not modelled: the module does nothing in 1011; the master's S/P come from its own sequences only |
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::pins::{Pin, Port};
 use crate::sfr::addr;
 
@@ -736,6 +736,7 @@ impl Peripheral for Mssp {
         (addr::SSPADD, Path::Handled),
         (addr::SSPSTAT, Path::Handled),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ports, Owner::timer2];
     fn read(m: &mut Mcu, a: u16) -> u8 {
         match a {
             addr::SSPBUF => m.sspbuf_read(),

@@ -18,7 +18,7 @@
 //! | drive strength, contention, Schmitt-trigger thresholds, analog levels of outputs | not modelled (outputs are 0 V or VDD) |
 
 use crate::mcu::{intcon, Mcu, ResetKind, Warning};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::pins::{Pin, PinEdge, Port};
 use crate::sfr::addr;
 
@@ -463,6 +463,7 @@ impl Peripheral for Ports {
         (addr::TRISC, Path::PlainRead),
         (addr::TRISD, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ccp, Owner::comparator, Owner::mssp, Owner::timer0, Owner::timer1, Owner::usart];
     fn read(m: &mut Mcu, a: u16) -> u8 {
         match a {
             addr::PORTA..=addr::PORTE => m.port_read(a),

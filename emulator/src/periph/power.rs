@@ -14,7 +14,7 @@
 
 use crate::config::Oscillator;
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// VBOR, the brown-out trip voltage (DS39582 param. D005, typical).
@@ -181,7 +181,8 @@ impl Mcu {
     }
 }
 
-/// PCON (plain storage; its bits are set by the resets, `mcu.rs`).
+/// PCON (plain storage; its bits are set by the resets, `mcu/mod.rs`, `Mcu::reset`).
 impl Peripheral for Power {
     const SFRS: &'static [(u16, Path)] = &[(addr::PCON, Path::Handled)];
+    const LINKS: &'static [Owner] = &[Owner::comparator];
 }

@@ -16,7 +16,7 @@
 //! | setup/hold times (params. 62-66), TTL input levels | not modelled |
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{Path, Peripheral};
+use crate::periph::{Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// TRISE bits of the PSP.
@@ -128,6 +128,7 @@ impl Mcu {
 impl Peripheral for Psp {
     const SFRS: &'static [(u16, Path)] =
         &[(addr::PORTD, Path::Handled), (addr::TRISE, Path::PlainRead)];
+    const LINKS: &'static [Owner] = &[Owner::ports];
     const WATCHES_PINS: bool = true;
 
     fn read(m: &mut Mcu, a: u16) -> u8 {

@@ -13,7 +13,7 @@
 //! | prescaler shared with the WDT (PSA = 1: the WDT gets 1:2^PS, Timer0 1:1; CLRWDT/SLEEP clear it) | exact, see `wdt.rs` |
 
 use crate::mcu::{intcon, Mcu, ResetKind};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// Lazy Timer0 state: at `base_cycle` the count (TMR0 << shift | prescaler)
@@ -190,6 +190,7 @@ impl Peripheral for Timer0 {
         (addr::TMR0, Path::Handled),
         (addr::OPTION_REG, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ports, Owner::wdt];
     fn peek(m: &Mcu, a: u16) -> u8 {
         match a {
             addr::TMR0 => m.tmr0_value(),

@@ -15,7 +15,7 @@
 //! | asynchronous-write corruption, synchroniser delay of 2 Tosc | not modelled |
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{implemented, Event, Path, Peripheral};
+use crate::periph::{implemented, Event, Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// The T1OSC crystal frequency picsim assumes (DS39582 Table 6-1: 32 kHz).
@@ -330,6 +330,7 @@ impl Peripheral for Timer1 {
         (addr::TMR1H, Path::Handled),
         (addr::T1CON, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ccp];
     fn peek(m: &Mcu, a: u16) -> u8 {
         match a {
             addr::TMR1L => m.tmr1_value() as u8,

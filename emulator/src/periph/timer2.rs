@@ -14,7 +14,7 @@
 //! | TMR2 output to the SSP clock | the match resets, before the postscaler (`tmr2_match_at_or_after`, see `mssp.rs`) |
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{implemented, Event, Path, Peripheral};
+use crate::periph::{implemented, Event, Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// Lazy Timer2 state: at `base_cycle` TMR2 was `v0`, the prescaler had
@@ -210,6 +210,7 @@ impl Peripheral for Timer2 {
         (addr::T2CON, Path::PlainRead),
         (addr::PR2, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ccp];
     fn peek(m: &Mcu, a: u16) -> u8 {
         match a {
             addr::TMR2 => m.tmr2_value(),

@@ -20,7 +20,7 @@
 use std::collections::VecDeque;
 
 use crate::mcu::{Mcu, ResetKind};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::pins::{Pin, Port};
 use crate::sfr::addr;
 
@@ -520,6 +520,7 @@ impl Peripheral for Usart {
         (addr::TXSTA, Path::PlainRead),
         (addr::SPBRG, Path::PlainRead),
     ];
+    const LINKS: &'static [Owner] = &[Owner::ports];
     fn read(m: &mut Mcu, a: u16) -> u8 {
         match a {
             addr::RCREG => m.rcreg_read(),

@@ -14,7 +14,7 @@
 
 use crate::config::Oscillator;
 use crate::mcu::{status, Mcu, ResetKind, Warning};
-use crate::periph::{Event, Path, Peripheral};
+use crate::periph::{Event, Owner, Path, Peripheral};
 use crate::sfr::addr;
 
 /// The nominal WDT period without postscaler (DS39582 param. 31, typ.).
@@ -179,6 +179,7 @@ impl Mcu {
 /// `Mcu::wdt_option_changed` from `timer0.rs`).
 impl Peripheral for Wdt {
     const SFRS: &'static [(u16, Path)] = &[];
+    const LINKS: &'static [Owner] = &[Owner::comparator, Owner::mssp, Owner::power, Owner::usart];
     fn reset(m: &mut Mcu, _kind: ResetKind) {
         m.wdt_reset();
     }
