@@ -546,3 +546,39 @@ impl Peripheral for Usart {
         m.usart_reset();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::image::Image;
+    use crate::mcu::{Mcu, McuOptions, ResetKind};
+    use crate::sfr::addr;
+
+    /// The transmit log belongs to the chip, not to the USART's state: an
+    /// MCLR or WDT reset keeps it, and when full it keeps the oldest bytes
+    /// and counts the rest (`log.rs`).
+    #[test]
+    fn the_transmit_log_survives_resets_and_counts_what_it_drops() {
+        let mut m = Mcu::new(&Image::default(), McuOptions::default());
+        m.usart_tx = crate::log::Log::new(2);
+        let send = |m: &mut Mcu, b: u8| {
+            m.write(addr::SPBRG, 129);
+            m.write(addr::TXSTA, 0x24); // TXEN, BRGH
+            m.write(addr::RCSTA, 0x80); // SPEN
+            m.write(addr::TXREG, b);
+            let end = m.cycle() + 12 * 520; // a frame and a bit at 9600 Bd
+            m.run_until(end);
+        };
+        send(&mut m, 0x41);
+        m.mclr_reset();
+        send(&mut m, 0x42);
+        m.reset(ResetKind::Watchdog);
+        send(&mut m, 0x43);
+        let data: Vec<u16> = m.usart_tx_log().iter().map(|b| b.data).collect();
+        assert_eq!(data, [0x41, 0x42]);
+        assert_eq!(m.usart_tx_dropped(), 1);
+        m.clear_usart_tx_log();
+        send(&mut m, 0x44);
+        assert_eq!(m.usart_tx_log().len(), 1);
+        assert_eq!(m.usart_tx_dropped(), 1);
+    }
+}
