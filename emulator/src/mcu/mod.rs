@@ -11,7 +11,7 @@
 //! | `schedule.rs` | `run_until`, the slow path, peripheral events |
 //! | `interrupts.rs` | the interrupt line, SLEEP and wake-up, RETFIE check |
 //! | `stack.rs` | the 8-level return stack |
-//! | `slot.rs` | [`Slot`], the storage index that is in range by construction |
+//! | `slot.rs` | `Slot`, the storage index that is in range by construction |
 //! | `pin_watch.rs` | pin edges for the board, and the stops they cause |
 //!
 //! The instructions themselves run in `exec.rs` (the hot loop) on the
@@ -256,7 +256,7 @@ pub struct Mcu {
     pub(crate) rmap: [u16; 512],
     /// Data address → slot for writes ([`slot_maps`]).
     pub(crate) wmap: [u16; 512],
-    /// Data storage, one byte per slot ([`Slot`]).
+    /// Data storage, one byte per slot (`slot.rs`).
     pub(crate) regs: [u8; SLOTS],
     // ---- the rest ----
     /// Program memory (shared by the chip's copies until flash
