@@ -293,8 +293,30 @@ peripherals! {
     psp: psp::Psp,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Event {
+/// Declares [`Event`] with its list [`Event::ALL`] and [`EVENT_COUNT`],
+/// from one list of variants: a new event is one line here and its arm in
+/// [`Mcu::service_event`].
+macro_rules! events {
+    ($($(#[$doc:meta])* $e:ident,)*) => {
+        /// Scheduled work of a peripheral, one deadline each
+        /// (`Mcu::schedule`); of two due at the same cycle, the one listed
+        /// first is serviced first (`Mcu::service_due_events`).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub(crate) enum Event {
+            $($(#[$doc])* $e,)*
+        }
+
+        impl Event {
+            /// Every event, in declaration order (`ALL[e as usize] == e`).
+            pub(crate) const ALL: [Event; EVENT_COUNT] = [$(Event::$e,)*];
+        }
+
+        /// Number of [`Event`] kinds.
+        pub(crate) const EVENT_COUNT: usize = [$(Event::$e,)*].len();
+    };
+}
+
+events! {
     /// A core stall (program memory read/write) at an instruction boundary.
     CoreStall,
     /// TMR0 wraps from 0xFF to 0x00.
@@ -339,34 +361,6 @@ pub(crate) enum Event {
     /// Brown-out (TBOR elapsed) or the end of the start-up timers.
     PowerUp,
 }
-
-impl Event {
-    pub(crate) const ALL: [Event; EVENT_COUNT] = [
-        Event::CoreStall,
-        Event::Timer0Overflow,
-        Event::Timer1Overflow,
-        Event::Ccp1Match,
-        Event::Ccp2Match,
-        Event::Timer2Match,
-        Event::Pwm1Fall,
-        Event::Pwm2Fall,
-        Event::AdcDone,
-        Event::EepromDone,
-        Event::UsartTx,
-        Event::UsartRx,
-        Event::UsartLine,
-        Event::PinDrive,
-        Event::UsartSync,
-        Event::Deferred,
-        Event::Mssp,
-        Event::Watchdog,
-        Event::OscStartup,
-        Event::PowerUp,
-    ];
-}
-
-/// Number of [`Event`] kinds.
-pub(crate) const EVENT_COUNT: usize = 20;
 
 /// The owner of every canonical SFR address, from the declarations; a
 /// build error names the first SFR without an owner or with two.
