@@ -18,14 +18,11 @@ use super::{
     AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective, SimKind,
 };
 
-#[path = "directives.rs"]
-mod directives;
-#[path = "special.rs"]
+mod directive;
+mod sections;
 mod special;
 
-#[path = "engine_reloc.rs"]
-mod reloc_hooks;
-pub(super) use reloc_hooks::assemble_object;
+pub(super) use sections::assemble_object;
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
 const MEM_WORDS: usize = 0x2200;
@@ -170,7 +167,7 @@ struct Asm<'o> {
     src: Option<(Rc<str>, usize)>,
     /// Pass 2: (word address, file, line) for every program word emitted.
     line_table: Vec<(u32, Rc<str>, usize)>,
-    /// Relocatable mode (`-c`): sections, relocations (see `engine_reloc`).
+    /// Relocatable mode (`-c`): sections, relocations (see `sections`).
     reloc: Option<Box<super::reloc::State>>,
     /// Relocatable mode: the object's file name, upper case.
     object_name: String,
@@ -2354,7 +2351,7 @@ impl<'o> Asm<'o> {
                             format!(
                                 "Argument out of range. Least significant bits used. {} ({}) > 0xff",
                                 v as i32,
-                                directives::c_hex(v)
+                                directive::options::c_hex(v)
                             ),
                         );
                     }
@@ -2537,7 +2534,7 @@ impl<'o> Asm<'o> {
                                 format!(
                                     "Argument out of range. Least significant bits used. {} ({})",
                                     v as i32,
-                                    directives::c_hex(v)
+                                    directive::options::c_hex(v)
                                 ),
                             );
                         }

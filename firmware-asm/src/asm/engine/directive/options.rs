@@ -3,8 +3,8 @@
 //! `__idlocs`, `__maxram` and `__badram`. A child of `engine` (it extends
 //! the pass state `Asm`).
 
-use super::lexer::{Radix, Tok, TokKind};
-use super::{err, split_args, Asm, Line, E};
+use super::super::lexer::{Radix, Tok, TokKind};
+use super::super::{err, split_args, Asm, Line, E};
 use crate::asm::{HexFormat, Severity};
 
 /// The syntax error gpasm's parser gives (Error 1102).
@@ -76,7 +76,7 @@ fn constant(toks: &[Tok]) -> Option<i64> {
 
 impl Asm<'_> {
     /// `processor NAME` (and `list p=NAME`).
-    pub(super) fn processor(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn processor(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let name = rest.trim();
         if name.is_empty() {
             return syntax(col);
@@ -100,7 +100,7 @@ impl Asm<'_> {
                 self.defines.remove("__16F877A");
                 self.defines.insert(
                     format!("__{}", &part.name()[3..]),
-                    super::Define {
+                    super::super::Define {
                         params: None,
                         body: "1".into(),
                     },
@@ -121,7 +121,7 @@ impl Asm<'_> {
 
     /// `radix NAME` / `list r=NAME`: an unknown name is Warning 218 (hex),
     /// a number is Error 124.
-    pub(super) fn radix_value(&mut self, v: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn radix_value(&mut self, v: &str, col: usize, line: &Line) -> Result<(), E> {
         let v = v.trim();
         if v.is_empty() {
             return err(Some(128), "Missing argument(s).", col);
@@ -147,7 +147,7 @@ impl Asm<'_> {
         Ok(())
     }
 
-    pub(super) fn radix_directive(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn radix_directive(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let parts = split_args(rest);
         if parts.len() > 1 {
             return syntax(col + parts[1].0);
@@ -156,7 +156,7 @@ impl Asm<'_> {
     }
 
     /// `list` options, validated as gpasm 1.4 does.
-    pub(super) fn list_options(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn list_options(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         if rest.trim().is_empty() {
             return Ok(());
         }
@@ -230,7 +230,7 @@ impl Asm<'_> {
 
     /// `errorlevel` operands: `0`/`1`/`2`, `-N` (suppress message N),
     /// `+N` (enable it again); bare numbers are decimal here.
-    pub(super) fn errorlevel(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn errorlevel(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let saved = self.radix;
         self.radix = Radix::Dec;
         let toks = self.lex(rest, col);
@@ -286,7 +286,7 @@ impl Asm<'_> {
 
     /// `__config [addr,] value` and `__fuses value`: a value wider than
     /// 14 bits is truncated with Message 303.
-    pub(super) fn config(
+    pub(in crate::asm::engine) fn config(
         &mut self,
         rest: &str,
         col: usize,
@@ -334,7 +334,7 @@ impl Asm<'_> {
 
     /// `__idlocs value`: four nibbles at 0x2000-0x2003; a value wider than
     /// 16 bits keeps its last four hex digits (Message 304).
-    pub(super) fn idlocs(
+    pub(in crate::asm::engine) fn idlocs(
         &mut self,
         rest: &str,
         col: usize,
@@ -369,14 +369,14 @@ impl Asm<'_> {
     }
 
     /// `__maxram addr`: the highest data address (Warning 219 above it).
-    pub(super) fn maxram_directive(&mut self, rest: &str, col: usize) -> Result<(), E> {
+    pub(in crate::asm::engine) fn maxram_directive(&mut self, rest: &str, col: usize) -> Result<(), E> {
         self.maxram = self.eval_str(rest, col)?;
         Ok(())
     }
 
     /// `__badram a[-b], ...`: data addresses that are not implemented
     /// (Warning 219 on use).
-    pub(super) fn badram_directive(
+    pub(in crate::asm::engine) fn badram_directive(
         &mut self,
         rest: &str,
         col: usize,
@@ -450,7 +450,7 @@ impl Asm<'_> {
     /// gpasm's checks of a file-register operand: Warning 219 past
     /// `__maxram` or in `__badram`, Message 302 outside bank 0; the
     /// register's low 7 bits are used.
-    pub(super) fn file_reg(&mut self, v: i64, col: usize, line: &Line) -> u8 {
+    pub(in crate::asm::engine) fn file_reg(&mut self, v: i64, col: usize, line: &Line) -> u8 {
         if v < 0 || v > self.maxram {
             self.diag(
                 Severity::Warning,
@@ -492,7 +492,7 @@ impl Asm<'_> {
     }
 
     /// An 8-bit literal: outside -255..=255, Warning 202 and the low byte.
-    pub(super) fn lit8(&mut self, v: i64, col: usize, line: &Line) -> u8 {
+    pub(in crate::asm::engine) fn lit8(&mut self, v: i64, col: usize, line: &Line) -> u8 {
         let t = v & 0xFF;
         if !(-255..=255).contains(&v) {
             self.diag(
@@ -513,7 +513,7 @@ impl Asm<'_> {
 }
 
 /// C's `%#x` of a 32-bit value (`0` for zero, else `0x...`).
-pub(super) fn c_hex(v: i64) -> String {
+pub(in crate::asm::engine) fn c_hex(v: i64) -> String {
     let u = v as u32;
     if u == 0 {
         "0".into()

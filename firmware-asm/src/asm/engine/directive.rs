@@ -1,0 +1,3 @@
+//! The directives, by family.
+
+pub(super) mod options;
