@@ -16,11 +16,12 @@
 //! `addcf` gives gpasm's Message 318 ("Special Instruction Mnemonic
 //! used"); the others give none.
 
+use super::syntax::Table;
 use super::{split_args, Asm, Line, E};
 use crate::asm::Severity;
 
 /// One word of an expansion.
-enum Part {
+pub(super) enum Part {
     /// A base instruction with fixed operands.
     Fixed(&'static str, &'static str),
     /// A base instruction with the source's operands and a suffix.
@@ -31,44 +32,79 @@ enum Part {
 
 use Part::{First, Fixed, Rest};
 
-/// The special mnemonics (lower case).
-pub(super) const SPECIALS: &[&str] = &[
-    "addcf", "adddcf", "b", "bc", "bdc", "bnc", "bndc", "bnz", "bz", "clrc", "clrdc", "clrz",
-    "lcall", "lgoto", "movfw", "negf", "setc", "setdc", "setz", "skpc", "skpdc", "skpnc", "skpndc",
-    "skpnz", "skpz", "subcf", "subdcf", "tstf",
-];
-
-fn expansion(op: &str) -> Option<&'static [Part]> {
-    Some(match op {
-        "addcf" => &[Fixed("btfsc", "3,0"), Rest("incf", "")],
-        "adddcf" => &[Fixed("btfsc", "3,1"), Rest("incf", "")],
-        "subcf" => &[Fixed("btfsc", "3,0"), Rest("decf", "")],
-        "subdcf" => &[Fixed("btfsc", "3,1"), Rest("decf", "")],
-        "negf" => &[First("comf", ",1"), Rest("incf", "")],
-        "b" => &[Rest("goto", "")],
-        "bc" => &[Fixed("btfsc", "3,0"), Rest("goto", "")],
-        "bdc" => &[Fixed("btfsc", "3,1"), Rest("goto", "")],
-        "bz" => &[Fixed("btfsc", "3,2"), Rest("goto", "")],
-        "bnc" => &[Fixed("btfss", "3,0"), Rest("goto", "")],
-        "bndc" => &[Fixed("btfss", "3,1"), Rest("goto", "")],
-        "bnz" => &[Fixed("btfss", "3,2"), Rest("goto", "")],
-        "clrc" => &[Fixed("bcf", "3,0")],
-        "clrdc" => &[Fixed("bcf", "3,1")],
-        "clrz" => &[Fixed("bcf", "3,2")],
-        "setc" => &[Fixed("bsf", "3,0")],
-        "setdc" => &[Fixed("bsf", "3,1")],
-        "setz" => &[Fixed("bsf", "3,2")],
-        "skpc" => &[Fixed("btfss", "3,0")],
-        "skpdc" => &[Fixed("btfss", "3,1")],
-        "skpz" => &[Fixed("btfss", "3,2")],
-        "skpnc" => &[Fixed("btfsc", "3,0")],
-        "skpndc" => &[Fixed("btfsc", "3,1")],
-        "skpnz" => &[Fixed("btfsc", "3,2")],
-        "movfw" => &[Rest("movf", ",0")],
-        "tstf" => &[Rest("movf", ",1")],
-        _ => return None,
-    })
+/// What a special mnemonic stands for.
+#[derive(Clone, Copy)]
+pub(super) enum Special {
+    /// These words.
+    Expand(&'static [Part]),
+    /// `lcall`/`lgoto`: the PCLATH bits, then this branch.
+    Long(&'static str),
 }
+
+/// The special mnemonics (lower case).
+pub(super) static SPECIALS: Table<Special> = Table::new(&[
+    (
+        "addcf",
+        Special::Expand(&[Fixed("btfsc", "3,0"), Rest("incf", "")]),
+    ),
+    (
+        "adddcf",
+        Special::Expand(&[Fixed("btfsc", "3,1"), Rest("incf", "")]),
+    ),
+    (
+        "subcf",
+        Special::Expand(&[Fixed("btfsc", "3,0"), Rest("decf", "")]),
+    ),
+    (
+        "subdcf",
+        Special::Expand(&[Fixed("btfsc", "3,1"), Rest("decf", "")]),
+    ),
+    (
+        "negf",
+        Special::Expand(&[First("comf", ",1"), Rest("incf", "")]),
+    ),
+    ("b", Special::Expand(&[Rest("goto", "")])),
+    (
+        "bc",
+        Special::Expand(&[Fixed("btfsc", "3,0"), Rest("goto", "")]),
+    ),
+    (
+        "bdc",
+        Special::Expand(&[Fixed("btfsc", "3,1"), Rest("goto", "")]),
+    ),
+    (
+        "bz",
+        Special::Expand(&[Fixed("btfsc", "3,2"), Rest("goto", "")]),
+    ),
+    (
+        "bnc",
+        Special::Expand(&[Fixed("btfss", "3,0"), Rest("goto", "")]),
+    ),
+    (
+        "bndc",
+        Special::Expand(&[Fixed("btfss", "3,1"), Rest("goto", "")]),
+    ),
+    (
+        "bnz",
+        Special::Expand(&[Fixed("btfss", "3,2"), Rest("goto", "")]),
+    ),
+    ("clrc", Special::Expand(&[Fixed("bcf", "3,0")])),
+    ("clrdc", Special::Expand(&[Fixed("bcf", "3,1")])),
+    ("clrz", Special::Expand(&[Fixed("bcf", "3,2")])),
+    ("setc", Special::Expand(&[Fixed("bsf", "3,0")])),
+    ("setdc", Special::Expand(&[Fixed("bsf", "3,1")])),
+    ("setz", Special::Expand(&[Fixed("bsf", "3,2")])),
+    ("skpc", Special::Expand(&[Fixed("btfss", "3,0")])),
+    ("skpdc", Special::Expand(&[Fixed("btfss", "3,1")])),
+    ("skpz", Special::Expand(&[Fixed("btfss", "3,2")])),
+    ("skpnc", Special::Expand(&[Fixed("btfsc", "3,0")])),
+    ("skpndc", Special::Expand(&[Fixed("btfsc", "3,1")])),
+    ("skpnz", Special::Expand(&[Fixed("btfsc", "3,2")])),
+    ("movfw", Special::Expand(&[Rest("movf", ",0")])),
+    ("tstf", Special::Expand(&[Rest("movf", ",1")])),
+    ("lcall", Special::Long("call")),
+    ("lgoto", Special::Long("goto")),
+]);
 
 impl Asm<'_> {
     /// Assemble special mnemonic `op` (lower case) with operand text `rest`
@@ -81,10 +117,12 @@ impl Asm<'_> {
         opcol: usize,
         line: &Line,
     ) -> Option<Result<(), E>> {
-        if op == "lcall" || op == "lgoto" {
-            return Some(self.long_branch(op, rest, rest_col, opcol, line));
-        }
-        let parts = expansion(op)?;
+        let parts = match SPECIALS.get(op)? {
+            Special::Expand(parts) => parts,
+            Special::Long(branch) => {
+                return Some(self.long_branch(branch, rest, rest_col, opcol, line))
+            }
+        };
         if op == "addcf" {
             self.diag(
                 Severity::Message,
@@ -126,7 +164,7 @@ impl Asm<'_> {
     /// both bits, as gpasm does), then the CALL/GOTO.
     fn long_branch(
         &mut self,
-        op: &str,
+        branch: &str,
         rest: &str,
         rest_col: usize,
         opcol: usize,
@@ -145,8 +183,7 @@ impl Asm<'_> {
             let mn = if page & bit != 0 { "bsf" } else { "bcf" };
             self.base_insn(mn, &format!("0x0A,{n}"), opcol, opcol, line)?;
         }
-        let mn = if op == "lcall" { "call" } else { "goto" };
-        self.base_insn(mn, rest, rest_col, opcol, line)
+        self.base_insn(branch, rest, rest_col, opcol, line)
     }
 
     fn base_insn(

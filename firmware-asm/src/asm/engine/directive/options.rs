@@ -76,7 +76,12 @@ fn constant(toks: &[Tok]) -> Option<i64> {
 
 impl Asm<'_> {
     /// `processor NAME` (and `list p=NAME`).
-    pub(in crate::asm::engine) fn processor(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn processor(
+        &mut self,
+        rest: &str,
+        col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
         let name = rest.trim();
         if name.is_empty() {
             return syntax(col);
@@ -121,7 +126,12 @@ impl Asm<'_> {
 
     /// `radix NAME` / `list r=NAME`: an unknown name is Warning 218 (hex),
     /// a number is Error 124.
-    pub(in crate::asm::engine) fn radix_value(&mut self, v: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn radix_value(
+        &mut self,
+        v: &str,
+        col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
         let v = v.trim();
         if v.is_empty() {
             return err(Some(128), "Missing argument(s).", col);
@@ -147,7 +157,12 @@ impl Asm<'_> {
         Ok(())
     }
 
-    pub(in crate::asm::engine) fn radix_directive(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn radix_directive(
+        &mut self,
+        rest: &str,
+        col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
         let parts = split_args(rest);
         if parts.len() > 1 {
             return syntax(col + parts[1].0);
@@ -156,7 +171,12 @@ impl Asm<'_> {
     }
 
     /// `list` options, validated as gpasm 1.4 does.
-    pub(in crate::asm::engine) fn list_options(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn list_options(
+        &mut self,
+        rest: &str,
+        col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
         if rest.trim().is_empty() {
             return Ok(());
         }
@@ -230,7 +250,12 @@ impl Asm<'_> {
 
     /// `errorlevel` operands: `0`/`1`/`2`, `-N` (suppress message N),
     /// `+N` (enable it again); bare numbers are decimal here.
-    pub(in crate::asm::engine) fn errorlevel(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
+    pub(in crate::asm::engine) fn errorlevel(
+        &mut self,
+        rest: &str,
+        col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
         let saved = self.radix;
         self.radix = Radix::Dec;
         let toks = self.lex(rest, col);
@@ -369,7 +394,11 @@ impl Asm<'_> {
     }
 
     /// `__maxram addr`: the highest data address (Warning 219 above it).
-    pub(in crate::asm::engine) fn maxram_directive(&mut self, rest: &str, col: usize) -> Result<(), E> {
+    pub(in crate::asm::engine) fn maxram_directive(
+        &mut self,
+        rest: &str,
+        col: usize,
+    ) -> Result<(), E> {
         self.maxram = self.eval_str(rest, col)?;
         Ok(())
     }

@@ -1,0 +1,418 @@
+//! The syntax of one line, before any evaluation: the keyword tables,
+//! gpasm's column rule (label, operation, operands: [`split_head`]) and
+//! the operand split on top-level commas ([`split_args`]).
+
+use std::borrow::Cow;
+use std::rc::Rc;
+use std::sync::OnceLock;
+
+use super::lexer::{comment_start, ident_char, ident_start};
+use super::special::SPECIALS;
+use super::{Macro, Map};
+
+/// The directive keywords (see the column rule, [`head_spans`]).
+static DIRECTIVES: Table<()> = Table::new(&[
+    ("equ", ()),
+    ("set", ()),
+    ("variable", ()),
+    ("constant", ()),
+    ("cblock", ()),
+    ("endc", ()),
+    ("org", ()),
+    ("#define", ()),
+    ("#undefine", ()),
+    ("#include", ()),
+    ("include", ()),
+    ("list", ()),
+    ("nolist", ()),
+    ("radix", ()),
+    ("errorlevel", ()),
+    ("messg", ()),
+    ("error", ()),
+    ("if", ()),
+    ("ifdef", ()),
+    ("ifndef", ()),
+    ("else", ()),
+    ("endif", ()),
+    ("#if", ()),
+    ("#ifdef", ()),
+    ("#ifndef", ()),
+    ("#else", ()),
+    ("#endif", ()),
+    ("while", ()),
+    ("endw", ()),
+    ("macro", ()),
+    ("endm", ()),
+    ("local", ()),
+    ("exitm", ()),
+    ("banksel", ()),
+    ("bankisel", ()),
+    ("pagesel", ()),
+    ("pageselw", ()),
+    ("__fuses", ()),
+    ("__config", ()),
+    ("__idlocs", ()),
+    ("__maxram", ()),
+    ("__badram", ()),
+    ("de", ()),
+    ("dt", ()),
+    ("dw", ()),
+    ("data", ()),
+    ("db", ()),
+    ("da", ()),
+    ("fill", ()),
+    ("end", ()),
+    ("res", ()),
+    ("processor", ()),
+    ("title", ()),
+    ("subtitle", ()),
+    ("stitle", ()),
+    ("page", ()),
+    ("space", ()),
+    ("expand", ()),
+    ("noexpand", ()),
+    (".assert", ()),
+    (".sim", ()),
+    ("#undef", ()),
+    ("elif", ()),
+    ("#elif", ()),
+]);
+
+/// The base mnemonics.
+static MNEMONICS: Table<()> = Table::new(&[
+    ("addwf", ()),
+    ("andwf", ()),
+    ("clrf", ()),
+    ("clrw", ()),
+    ("comf", ()),
+    ("decf", ()),
+    ("decfsz", ()),
+    ("incf", ()),
+    ("incfsz", ()),
+    ("iorwf", ()),
+    ("movf", ()),
+    ("movwf", ()),
+    ("nop", ()),
+    ("rlf", ()),
+    ("rrf", ()),
+    ("subwf", ()),
+    ("swapf", ()),
+    ("xorwf", ()),
+    ("bcf", ()),
+    ("bsf", ()),
+    ("btfsc", ()),
+    ("btfss", ()),
+    ("addlw", ()),
+    ("andlw", ()),
+    ("call", ()),
+    ("clrwdt", ()),
+    ("goto", ()),
+    ("iorlw", ()),
+    ("movlw", ()),
+    ("retfie", ()),
+    ("retlw", ()),
+    ("return", ()),
+    ("sleep", ()),
+    ("sublw", ()),
+    ("xorlw", ()),
+    ("option", ()),
+    ("tris", ()),
+]);
+
+/// Whether `word` (any case) is a directive or a mnemonic.
+pub(super) fn is_keyword(word: &str) -> bool {
+    let Some(k) = pack(word) else {
+        return false;
+    };
+    DIRECTIVES.get_packed(k).is_some()
+        || MNEMONICS.get_packed(k).is_some()
+        || SPECIALS.get_packed(k).is_some()
+}
+
+/// A word of at most 16 bytes, lowered to ASCII lower case, as one integer
+/// (`None` when longer: no keyword is).
+pub(super) fn pack(word: &str) -> Option<u128> {
+    let b = word.as_bytes();
+    if b.len() > 16 {
+        return None;
+    }
+    Some(
+        b.iter()
+            .fold(0u128, |k, c| (k << 8) | u128::from(c.to_ascii_lowercase())),
+    )
+}
+
+/// A keyword table packed and sorted once, for a binary search on
+/// integers (every word of every line is looked up: scanning the lists
+/// took a fifth of the run time, comparing strings another tenth). Each
+/// keyword carries a value (its directive, its operand shape).
+pub(super) struct Table<T: 'static>(OnceLock<Vec<(u128, T)>>, &'static [(&'static str, T)]);
+
+impl<T: Copy + Send + Sync> Table<T> {
+    pub(super) const fn new(list: &'static [(&'static str, T)]) -> Table<T> {
+        Table(OnceLock::new(), list)
+    }
+
+    /// The value of the packed word `k` ([`pack`]).
+    pub(super) fn get_packed(&self, k: u128) -> Option<T> {
+        let v = self.0.get_or_init(|| {
+            let mut v: Vec<(u128, T)> = self
+                .1
+                .iter()
+                .map(|&(w, t)| (pack(w).expect("keywords are at most 16 bytes"), t))
+                .collect();
+            v.sort_unstable_by_key(|e| e.0);
+            v
+        });
+        v.binary_search_by_key(&k, |e| e.0).ok().map(|i| v[i].1)
+    }
+
+    /// The value of `word` (any case).
+    pub(super) fn get(&self, word: &str) -> Option<T> {
+        pack(word).and_then(|k| self.get_packed(k))
+    }
+}
+
+/// A directive (lower case).
+pub(super) fn is_directive(l: &str) -> bool {
+    DIRECTIVES.get(l).is_some()
+}
+
+/// A base mnemonic (lower case).
+pub(super) fn is_base_mnemonic(l: &str) -> bool {
+    MNEMONICS.get(l).is_some()
+}
+
+/// A special mnemonic (lower case).
+pub(super) fn is_special(l: &str) -> bool {
+    SPECIALS.get(l).is_some()
+}
+
+/// A base or special mnemonic (lower case).
+pub(super) fn is_mnemonic(l: &str) -> bool {
+    is_base_mnemonic(l) || is_special(l)
+}
+
+/// `word` in ASCII lower case, borrowed when it is already (the operation
+/// of every line is lowered, often more than once, and a new string each
+/// time was a tenth of the allocations).
+pub(super) fn lower(word: &str) -> Cow<'_, str> {
+    if word.bytes().any(|c| c.is_ascii_uppercase()) {
+        Cow::Owned(word.to_ascii_lowercase())
+    } else {
+        Cow::Borrowed(word)
+    }
+}
+
+/// The head of a line as byte ranges of the code (no allocation): label
+/// (start, end), operation (start, end), where the operands start, and
+/// gpasm's column-1 warning.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Spans {
+    pub(super) label: Option<(usize, usize)>,
+    pub(super) op: Option<(usize, usize)>,
+    pub(super) rest: usize,
+    pub(super) col1: Option<u16>,
+}
+
+/// The head of a line: label, operation and where the operands start.
+#[derive(Debug, Default)]
+pub(super) struct Head {
+    pub(super) label: Option<(String, usize)>,
+    pub(super) op: Option<(String, usize)>,
+    pub(super) rest: usize,
+    /// gpasm's column-1 warning (203 opcode, 205 directive, 206 macro call).
+    pub(super) col1: Option<u16>,
+}
+
+pub(super) fn read_ident(b: &[u8], i: usize) -> usize {
+    let mut j = i;
+    if j < b.len() && ident_start(b[j]) {
+        j += 1;
+        while j < b.len() && ident_char(b[j]) {
+            j += 1;
+        }
+    }
+    j
+}
+
+pub(super) fn skip_ws(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    i
+}
+
+/// Split a line (comment already removed) into label / op / operands using
+/// gpasm's column rule.
+pub(super) fn split_head(code: &str, macros: &Map<String, Rc<Macro>>) -> Head {
+    let sp = head_spans(code, macros);
+    Head {
+        label: sp.label.map(|(a, b)| (code[a..b].to_string(), a)),
+        op: sp.op.map(|(a, b)| (code[a..b].to_string(), a)),
+        rest: sp.rest,
+        col1: sp.col1,
+    }
+}
+
+/// [`split_head`] as byte ranges.
+pub(super) fn head_spans(code: &str, macros: &Map<String, Rc<Macro>>) -> Spans {
+    let b = code.as_bytes();
+    let mut h = Spans::default();
+    let mut i = 0;
+    if !b.is_empty() && !b[0].is_ascii_whitespace() {
+        let j = read_ident(b, 0);
+        if j == 0 {
+            h.rest = 0;
+            return h;
+        }
+        let word = &code[..j];
+        let colon = b.get(j) == Some(&b':');
+        let next = skip_ws(b, j + colon as usize);
+        let next_word = &code[next..read_ident(b, next)];
+        let next_is_def = matches!(
+            &*lower(next_word),
+            "equ" | "set" | "macro" | "variable" | "constant"
+        ) || b.get(next) == Some(&b'=');
+        // A mnemonic in column 1 is an opcode even before `equ` (gpasm:
+        // `B equ 6` is a syntax error, B being a special mnemonic).
+        if !colon
+            && (!next_is_def || is_mnemonic(&lower(word)))
+            && (word.starts_with('#') || is_keyword(word) || macros.contains_key(word))
+        {
+            // Opcode, directive or macro call in column 1.
+            let l = lower(word);
+            h.col1 = if macros.contains_key(word) {
+                Some(206)
+            } else if is_mnemonic(&l) {
+                Some(203)
+            } else if word.starts_with('#')
+                || matches!(&*l, "list" | "errorlevel" | "processor" | "nolist")
+            {
+                None
+            } else {
+                Some(205)
+            };
+        } else {
+            h.label = Some((0, j));
+            i = j + colon as usize;
+        }
+    }
+    i = skip_ws(b, i);
+    let j = read_ident(b, i);
+    if j > i {
+        let word = &code[i..j];
+        if h.label.is_none() && b.get(j) == Some(&b':') && !is_keyword(word) {
+            h.label = Some((i, j));
+            let k = skip_ws(b, j + 1);
+            let l = read_ident(b, k);
+            if l > k {
+                h.op = Some((k, l));
+                h.rest = l;
+            } else {
+                h.rest = k;
+            }
+            return h;
+        }
+        // `name = expr` / `name += 1` indented: an assignment.
+        let k = skip_ws(b, j);
+        if h.label.is_none() && !is_keyword(word) && is_assign_at(&code[k..]) {
+            h.label = Some((i, j));
+            h.rest = k;
+            return h;
+        }
+        h.op = Some((i, j));
+        h.rest = j;
+    } else {
+        h.rest = i;
+    }
+    h
+}
+
+pub(super) fn is_assign_at(s: &str) -> bool {
+    (s.starts_with('=') && !s.starts_with("=="))
+        || [
+            "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=", "<<=", ">>=", "++", "--",
+        ]
+        .iter()
+        .any(|p| s.starts_with(p))
+}
+
+/// Split operand text on top-level commas (outside quotes and parentheses),
+/// returning (offset, trimmed text).
+pub(super) fn split_args(s: &str) -> Vec<(usize, String)> {
+    let b = s.as_bytes();
+    let mut out = Vec::new();
+    let mut depth = 0i32;
+    let mut start = 0;
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            q @ (b'"' | b'\'') => {
+                i += 1;
+                while i < b.len() && b[i] != q {
+                    if b[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+            }
+            b'(' => depth += 1,
+            b')' => depth -= 1,
+            b',' if depth == 0 => {
+                out.push((start, s[start..i].to_string()));
+                start = i + 1;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    out.push((start, s[start..].to_string()));
+    out.into_iter()
+        .map(|(o, t)| {
+            let lead = t.len() - t.trim_start().len();
+            (o + lead, t.trim().to_string())
+        })
+        .filter(|(_, t)| !t.is_empty())
+        .collect()
+}
+
+/// The operation of a line without define substitution (for conditionals
+/// and block capture), lower case.
+pub(super) fn op_word(raw: &str) -> Option<Cow<'_, str>> {
+    let code = &raw[..comment_start(raw)];
+    let h = head_spans(code, &Map::default());
+    h.op.map(|(a, b)| lower(&code[a..b]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn column_rule() {
+        let m = Map::default();
+        let h = split_head("lab nop", &m);
+        assert_eq!(h.label.unwrap().0, "lab");
+        assert_eq!(h.op.unwrap().0, "nop");
+        let h = split_head("\tlab: nop", &m);
+        assert_eq!(h.label.unwrap().0, "lab");
+        let h = split_head("\tnop", &m);
+        assert!(h.label.is_none());
+        let h = split_head("nop", &m);
+        assert!(h.label.is_none());
+        assert_eq!(h.op.unwrap().0, "nop");
+        let h = split_head("x = 3", &m);
+        assert_eq!(h.label.unwrap().0, "x");
+        assert!(h.op.is_none());
+    }
+
+    #[test]
+    fn args_split_outside_quotes_and_parens() {
+        let a: Vec<String> = split_args(" a, (b,c) , \"x,y\"")
+            .into_iter()
+            .map(|x| x.1)
+            .collect();
+        assert_eq!(a, vec!["a", "(b,c)", "\"x,y\""]);
+    }
+}
