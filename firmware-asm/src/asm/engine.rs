@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
 use picsim_emulator::image::{Image, SourceLine, Symbol, SymbolKind};
-use picsim_emulator::isa::{encode, Dest, Insn};
+use picsim_emulator::isa::{encode, Insn};
 
 use super::expr::{self, Env, ExprError};
 use super::lexer::{self, comment_start, ident_start, Radix, Tok, TokKind};
@@ -19,14 +19,16 @@ use super::{
 };
 
 mod directive;
+mod encode;
 mod sections;
 mod special;
 mod syntax;
 
+use encode::is_base_mnemonic;
 pub(super) use sections::assemble_object;
 use syntax::{
-    is_assign_at, is_base_mnemonic, is_directive, is_special, lower, op_word, read_ident,
-    split_args, split_head, Head,
+    is_assign_at, is_directive, is_special, lower, op_word, read_ident, split_args, split_head,
+    Head,
 };
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
@@ -2016,7 +2018,7 @@ impl<'o> Asm<'o> {
                             format!(
                                 "Argument out of range. Least significant bits used. {} ({}) > 0xff",
                                 v as i32,
-                                directive::options::c_hex(v)
+                                encode::c_hex(v)
                             ),
                         );
                     }
@@ -2073,280 +2075,6 @@ impl<'o> Asm<'o> {
             );
         }
         self.put_word((v & 0x3FFF) as u16, col)
-    }
-
-    fn instruction(
-        &mut self,
-        op: &str,
-        toks: &[Tok],
-        opcol: usize,
-        end: usize,
-        line: &Line,
-    ) -> Result<(), E> {
-        let insn = match self.insn_word(op, toks, opcol, end, line) {
-            Ok(i) => i,
-            Err(e) => {
-                // Keep the layout: a bad instruction still takes its word,
-                // so one error does not move every later label.
-                self.pc += 1;
-                return Err(e);
-            }
-        };
-        self.put_word(insn, opcol)
-    }
-
-    /// Build one instruction from its operand tokens.
-    fn insn_word(
-        &mut self,
-        op: &str,
-        toks: &[Tok],
-        opcol: usize,
-        end: usize,
-        line: &Line,
-    ) -> Result<u16, E> {
-        // Split operands on top-level commas.
-        let mut ops: Vec<&[Tok]> = Vec::new();
-        let mut depth = 0;
-        let mut start = 0;
-        for (k, t) in toks.iter().enumerate() {
-            match t.kind {
-                TokKind::Op("(") => depth += 1,
-                TokKind::Op(")") => depth -= 1,
-                TokKind::Op(",") if depth == 0 => {
-                    ops.push(&toks[start..k]);
-                    start = k + 1;
-                }
-                _ => {}
-            }
-        }
-        if !toks.is_empty() {
-            ops.push(&toks[start..]);
-        }
-        let want = |n: std::ops::RangeInclusive<usize>| -> Result<(), E> {
-            if n.contains(&ops.len()) {
-                Ok(())
-            } else if ops.len() < *n.start() {
-                err(Some(128), "Missing argument(s)", end)
-            } else {
-                let c = ops
-                    .get(*n.end())
-                    .and_then(|o| o.first())
-                    .map(|t| t.col)
-                    .unwrap_or(end);
-                err(Some(211), "Extraneous arguments on the line", c)
-            }
-        };
-        let col_of = |o: &[Tok]| o.first().map(|t| t.col).unwrap_or(end);
-        macro_rules! file {
-            ($o:expr) => {{
-                let o = $o;
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let v = self.operand(o, end, super::reloc::RelocType::F)?;
-                self.file_reg(v, col_of(o), line)
-            }};
-        }
-        macro_rules! lit8 {
-            ($o:expr) => {{
-                let o = $o;
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let v = self.operand(o, end, super::reloc::RelocType::Low)?;
-                self.lit8(v, col_of(o), line)
-            }};
-        }
-        let fd = |me: &mut Self, ops: &[&[Tok]]| -> Result<(u8, Dest), E> {
-            let o = ops[0];
-            if o.is_empty() {
-                return err(Some(128), "Missing argument(s)", end);
-            }
-            let v = me.operand(o, end, super::reloc::RelocType::F)?;
-            let f = me.file_reg(v, col_of(o), line);
-            let d = match ops.get(1) {
-                None => {
-                    me.diag(
-                        Severity::Message,
-                        Some(305),
-                        line,
-                        opcol,
-                        "Using default destination of 1 (file).",
-                    );
-                    Dest::F
-                }
-                Some(dt) => match dt {
-                    [Tok {
-                        kind: TokKind::Ident(n),
-                        ..
-                    }] if n.eq_ignore_ascii_case("w") && !me.syms.contains_key(n.as_str()) => {
-                        Dest::W
-                    }
-                    [Tok {
-                        kind: TokKind::Ident(n),
-                        ..
-                    }] if n.eq_ignore_ascii_case("f") && !me.syms.contains_key(n.as_str()) => {
-                        Dest::F
-                    }
-                    _ => {
-                        let v = me.eval_toks(dt, end)?;
-                        if v != 0 && v != 1 {
-                            me.diag(
-                                Severity::Warning,
-                                Some(202),
-                                line,
-                                col_of(dt),
-                                format!(
-                                    "Argument out of range. Least significant bits used. {} ({})",
-                                    v as i32,
-                                    directive::options::c_hex(v)
-                                ),
-                            );
-                        }
-                        if v & 1 == 0 {
-                            Dest::W
-                        } else {
-                            Dest::F
-                        }
-                    }
-                },
-            };
-            Ok((f, d))
-        };
-        let insn = match op {
-            "addwf" | "andwf" | "comf" | "decf" | "decfsz" | "incf" | "incfsz" | "iorwf"
-            | "movf" | "rlf" | "rrf" | "subwf" | "swapf" | "xorwf" => {
-                want(1..=2)?;
-                let (f, d) = fd(self, &ops)?;
-                match op {
-                    "addwf" => Insn::Addwf { f, d },
-                    "andwf" => Insn::Andwf { f, d },
-                    "comf" => Insn::Comf { f, d },
-                    "decf" => Insn::Decf { f, d },
-                    "decfsz" => Insn::Decfsz { f, d },
-                    "incf" => Insn::Incf { f, d },
-                    "incfsz" => Insn::Incfsz { f, d },
-                    "iorwf" => Insn::Iorwf { f, d },
-                    "movf" => Insn::Movf { f, d },
-                    "rlf" => Insn::Rlf { f, d },
-                    "rrf" => Insn::Rrf { f, d },
-                    "subwf" => Insn::Subwf { f, d },
-                    "swapf" => Insn::Swapf { f, d },
-                    _ => Insn::Xorwf { f, d },
-                }
-            }
-            "clrf" | "movwf" => {
-                want(1..=1)?;
-                let f = file!(ops[0]);
-                if op == "clrf" {
-                    Insn::Clrf { f }
-                } else {
-                    Insn::Movwf { f }
-                }
-            }
-            "bcf" | "bsf" | "btfsc" | "btfss" => {
-                want(2..=2)?;
-                let f = file!(ops[0]);
-                let bo = ops[1];
-                if bo.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let b = self.eval_toks(bo, end)?;
-                if !(0..=7).contains(&b) {
-                    let why = if b < 0 {
-                        format!("Bit{{{b}}} < 0.")
-                    } else {
-                        format!("Bit{{{b}}} > 7.")
-                    };
-                    self.diag(
-                        Severity::Warning,
-                        Some(202),
-                        line,
-                        col_of(bo),
-                        format!("Argument out of range. Least significant bits used. {why}"),
-                    );
-                }
-                let b = (b & 7) as u8;
-                match op {
-                    "bcf" => Insn::Bcf { f, b },
-                    "bsf" => Insn::Bsf { f, b },
-                    "btfsc" => Insn::Btfsc { f, b },
-                    _ => Insn::Btfss { f, b },
-                }
-            }
-            "addlw" | "andlw" | "iorlw" | "movlw" | "retlw" | "sublw" | "xorlw" => {
-                want(1..=1)?;
-                let k = lit8!(ops[0]);
-                match op {
-                    "addlw" => Insn::Addlw { k },
-                    "andlw" => Insn::Andlw { k },
-                    "iorlw" => Insn::Iorlw { k },
-                    "movlw" => Insn::Movlw { k },
-                    "retlw" => Insn::Retlw { k },
-                    "sublw" => Insn::Sublw { k },
-                    _ => Insn::Xorlw { k },
-                }
-            }
-            "call" | "goto" => {
-                want(1..=1)?;
-                let o = ops[0];
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                // gpasm 1.4 uses the low 11 bits of any target, silently
-                // (no page-crossing message either).
-                let kind = if op == "call" {
-                    super::reloc::RelocType::Call
-                } else {
-                    super::reloc::RelocType::Goto
-                };
-                let v = self.operand(o, end, kind)?;
-                if self.pass == 2 && self.reloc.is_none() {
-                    self.branches.push((self.pc, v as u32 & 0x1FFF));
-                }
-                let k = (v & 0x7FF) as u16;
-                if op == "call" {
-                    Insn::Call { k }
-                } else {
-                    Insn::Goto { k }
-                }
-            }
-            "tris" => {
-                want(1..=1)?;
-                self.diag(
-                    Severity::Warning,
-                    Some(224),
-                    line,
-                    opcol,
-                    "Use of this instruction is not recommended: \"tris\"",
-                );
-                let f = file!(ops[0]);
-                // gpasm encodes the operand's low five bits.
-                return Ok(0x0060 | (f as u16 & 0x1F));
-            }
-            _ => {
-                want(0..=0)?;
-                match op {
-                    "clrw" => Insn::Clrw,
-                    "nop" => Insn::Nop,
-                    "clrwdt" => Insn::Clrwdt,
-                    "retfie" => Insn::Retfie,
-                    "return" => Insn::Return,
-                    "sleep" => Insn::Sleep,
-                    _ => {
-                        self.diag(
-                            Severity::Warning,
-                            Some(224),
-                            line,
-                            opcol,
-                            "Use of this instruction is not recommended: \"option\"",
-                        );
-                        Insn::Option
-                    }
-                }
-            }
-        };
-        Ok(encode(insn))
     }
 
     /// Run the top-level file `name` (its lines come from the file cache

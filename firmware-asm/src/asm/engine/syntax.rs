@@ -6,6 +6,7 @@ use std::borrow::Cow;
 use std::rc::Rc;
 use std::sync::OnceLock;
 
+use super::encode::{is_base_mnemonic, MNEMONICS};
 use super::lexer::{comment_start, ident_char, ident_start};
 use super::special::SPECIALS;
 use super::{Macro, Map};
@@ -78,47 +79,6 @@ static DIRECTIVES: Table<()> = Table::new(&[
     ("#elif", ()),
 ]);
 
-/// The base mnemonics.
-static MNEMONICS: Table<()> = Table::new(&[
-    ("addwf", ()),
-    ("andwf", ()),
-    ("clrf", ()),
-    ("clrw", ()),
-    ("comf", ()),
-    ("decf", ()),
-    ("decfsz", ()),
-    ("incf", ()),
-    ("incfsz", ()),
-    ("iorwf", ()),
-    ("movf", ()),
-    ("movwf", ()),
-    ("nop", ()),
-    ("rlf", ()),
-    ("rrf", ()),
-    ("subwf", ()),
-    ("swapf", ()),
-    ("xorwf", ()),
-    ("bcf", ()),
-    ("bsf", ()),
-    ("btfsc", ()),
-    ("btfss", ()),
-    ("addlw", ()),
-    ("andlw", ()),
-    ("call", ()),
-    ("clrwdt", ()),
-    ("goto", ()),
-    ("iorlw", ()),
-    ("movlw", ()),
-    ("retfie", ()),
-    ("retlw", ()),
-    ("return", ()),
-    ("sleep", ()),
-    ("sublw", ()),
-    ("xorlw", ()),
-    ("option", ()),
-    ("tris", ()),
-]);
-
 /// Whether `word` (any case) is a directive or a mnemonic.
 pub(super) fn is_keyword(word: &str) -> bool {
     let Some(k) = pack(word) else {
@@ -171,16 +131,17 @@ impl<T: Copy + Send + Sync> Table<T> {
     pub(super) fn get(&self, word: &str) -> Option<T> {
         pack(word).and_then(|k| self.get_packed(k))
     }
+
+    /// The entries, in table order.
+    #[cfg(test)]
+    pub(super) fn entries(&self) -> &'static [(&'static str, T)] {
+        self.1
+    }
 }
 
 /// A directive (lower case).
 pub(super) fn is_directive(l: &str) -> bool {
     DIRECTIVES.get(l).is_some()
-}
-
-/// A base mnemonic (lower case).
-pub(super) fn is_base_mnemonic(l: &str) -> bool {
-    MNEMONICS.get(l).is_some()
 }
 
 /// A special mnemonic (lower case).
