@@ -18,17 +18,19 @@ use super::{
     AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective, SimKind,
 };
 
+mod cond;
 mod directive;
 mod encode;
 mod sections;
 mod special;
 mod syntax;
 
+use cond::Conds;
+use directive::{is_directive, Directive};
 use encode::is_base_mnemonic;
 pub(super) use sections::assemble_object;
 use syntax::{
-    is_assign_at, is_directive, is_special, lower, op_word, read_ident, split_args, split_head,
-    Head,
+    is_assign_at, is_special, line_directive, lower, read_ident, split_args, split_head, Head,
 };
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
@@ -121,16 +123,6 @@ enum Flow {
     Next,
     Exitm,
     End,
-}
-
-struct Cond {
-    /// This branch is being assembled.
-    active: bool,
-    /// Some branch of this if has been taken.
-    taken: bool,
-    /// The enclosing context is active.
-    parent: bool,
-    line: Line,
 }
 
 /// One listed line (kept as data: the listing text is only built when
@@ -874,7 +866,7 @@ impl<'o> Asm<'o> {
     /// Run a block of lines (a file, a macro expansion or a loop body);
     /// conditionals must balance within it.
     fn run_lines(&mut self, lines: &[Line]) -> Flow {
-        let mut conds: Vec<Cond> = Vec::new();
+        let mut conds = Conds::default();
         let mut i = 0;
         while i < lines.len() {
             let line = &lines[i];
@@ -882,13 +874,12 @@ impl<'o> Asm<'o> {
             if self.over_budget(line) {
                 return Flow::End;
             }
-            let active = conds.last().map(|c| c.active).unwrap_or(true);
-            let op = op_word(&line.text);
             // Conditionals are tracked even in inactive regions.
-            if self.conditional(op.as_deref(), line, &mut conds, active) {
+            if let Some(c) = line_directive(&line.text).and_then(Directive::cond) {
+                self.conditional(c, line, &mut conds);
                 continue;
             }
-            if !active {
+            if !conds.active() {
                 continue;
             }
             // Block capture: macro and while bodies.
@@ -927,17 +918,7 @@ impl<'o> Asm<'o> {
                 Err(e) => self.error(line, e),
             }
         }
-        if let Some(c) = conds.last() {
-            let l = c.line.clone();
-            self.error(
-                &l,
-                E {
-                    code: Some(212),
-                    msg: "Unterminated if (expected endif)".into(),
-                    col: 0,
-                },
-            );
-        }
+        self.unterminated_if(&conds);
         Flow::Next
     }
 
@@ -962,105 +943,6 @@ impl<'o> Asm<'o> {
                 });
             }
             return true;
-        }
-        false
-    }
-
-    /// The conditionals (`if`, `ifdef`, `ifndef`, `elif`, `else`, `endif`,
-    /// also with `#`), tracked even in inactive regions: `true` when `op`
-    /// (lower case) was one of them.
-    fn conditional(
-        &mut self,
-        op: Option<&str>,
-        line: &Line,
-        conds: &mut Vec<Cond>,
-        active: bool,
-    ) -> bool {
-        match op {
-            Some("if" | "#if" | "ifdef" | "#ifdef" | "ifndef" | "#ifndef") => {
-                let value = if active {
-                    self.begin_list(line);
-                    let r = self.cond_value(line, op.unwrap_or(""));
-                    self.end_list();
-                    match r {
-                        Ok(v) => v,
-                        Err(e) => {
-                            self.error(line, e);
-                            false
-                        }
-                    }
-                } else {
-                    false
-                };
-                conds.push(Cond {
-                    active: active && value,
-                    taken: value,
-                    parent: active,
-                    line: line.clone(),
-                });
-                return true;
-            }
-            Some("elif" | "#elif") => {
-                let Some(c) = conds.last_mut() else {
-                    self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "elif without if".into(),
-                            col: 0,
-                        },
-                    );
-                    return true;
-                };
-                let (parent, taken) = (c.parent, c.taken);
-                let v = if parent && !taken {
-                    match self.cond_value(line, "if") {
-                        Ok(v) => v,
-                        Err(e) => {
-                            self.error(line, e);
-                            false
-                        }
-                    }
-                } else {
-                    false
-                };
-                if let Some(c) = conds.last_mut() {
-                    c.active = parent && !taken && v;
-                    c.taken |= v;
-                }
-                return true;
-            }
-            Some("else" | "#else") => {
-                match conds.last_mut() {
-                    Some(c) => {
-                        c.active = c.parent && !c.taken;
-                        c.taken = true;
-                    }
-                    None => self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "else without if".into(),
-                            col: 0,
-                        },
-                    ),
-                }
-                return true;
-            }
-            Some("endif" | "#endif") => {
-                if conds.pop().is_none() {
-                    self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "endif without if".into(),
-                            col: 0,
-                        },
-                    );
-                }
-                return true;
-            }
-            _ => {}
         }
         false
     }
@@ -1095,7 +977,7 @@ impl<'o> Asm<'o> {
         while *i < lines.len() {
             let l = &lines[*i];
             *i += 1;
-            if op_word(&l.text).as_deref() == Some("endm") {
+            if line_directive(&l.text) == Some(Directive::Endm) {
                 closed = true;
                 break;
             }
@@ -1139,14 +1021,14 @@ impl<'o> Asm<'o> {
         while *i < lines.len() {
             let l = &lines[*i];
             *i += 1;
-            match op_word(&l.text).as_deref() {
-                Some("while") => depth += 1,
-                Some("endw") if depth == 0 => {
+            match line_directive(&l.text) {
+                Some(Directive::While) => depth += 1,
+                Some(Directive::Endw) if depth == 0 => {
                     closed = true;
                     endw = l.clone();
                     break;
                 }
-                Some("endw") => depth -= 1,
+                Some(Directive::Endw) => depth -= 1,
                 _ => {}
             }
             body.push(l.clone());
@@ -1214,20 +1096,6 @@ impl<'o> Asm<'o> {
         if let Some(l) = self.cur_list.take() {
             self.listing.push(l);
         }
-    }
-
-    fn cond_value(&mut self, line: &Line, op: &str) -> Result<bool, E> {
-        let code = &line.text[..comment_start(&line.text)];
-        let head = split_head(code, &Map::default());
-        let rest = &code[head.rest..];
-        let op = op.trim_start_matches('#');
-        if op == "ifdef" || op == "ifndef" {
-            let name = rest.trim();
-            let defined = self.defines.contains_key(name) || self.syms.contains_key(name);
-            return Ok(if op == "ifdef" { defined } else { !defined });
-        }
-        let s = self.substitute(rest);
-        Ok(self.eval_str(&s, head.rest)? != 0)
     }
 
     /// Apply `#define` substitution (repeatedly, for nested defines).

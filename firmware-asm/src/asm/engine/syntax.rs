@@ -6,78 +6,11 @@ use std::borrow::Cow;
 use std::rc::Rc;
 use std::sync::OnceLock;
 
+use super::directive::{Directive, DIRECTIVES};
 use super::encode::{is_base_mnemonic, MNEMONICS};
 use super::lexer::{comment_start, ident_char, ident_start};
 use super::special::SPECIALS;
 use super::{Macro, Map};
-
-/// The directive keywords (see the column rule, [`head_spans`]).
-static DIRECTIVES: Table<()> = Table::new(&[
-    ("equ", ()),
-    ("set", ()),
-    ("variable", ()),
-    ("constant", ()),
-    ("cblock", ()),
-    ("endc", ()),
-    ("org", ()),
-    ("#define", ()),
-    ("#undefine", ()),
-    ("#include", ()),
-    ("include", ()),
-    ("list", ()),
-    ("nolist", ()),
-    ("radix", ()),
-    ("errorlevel", ()),
-    ("messg", ()),
-    ("error", ()),
-    ("if", ()),
-    ("ifdef", ()),
-    ("ifndef", ()),
-    ("else", ()),
-    ("endif", ()),
-    ("#if", ()),
-    ("#ifdef", ()),
-    ("#ifndef", ()),
-    ("#else", ()),
-    ("#endif", ()),
-    ("while", ()),
-    ("endw", ()),
-    ("macro", ()),
-    ("endm", ()),
-    ("local", ()),
-    ("exitm", ()),
-    ("banksel", ()),
-    ("bankisel", ()),
-    ("pagesel", ()),
-    ("pageselw", ()),
-    ("__fuses", ()),
-    ("__config", ()),
-    ("__idlocs", ()),
-    ("__maxram", ()),
-    ("__badram", ()),
-    ("de", ()),
-    ("dt", ()),
-    ("dw", ()),
-    ("data", ()),
-    ("db", ()),
-    ("da", ()),
-    ("fill", ()),
-    ("end", ()),
-    ("res", ()),
-    ("processor", ()),
-    ("title", ()),
-    ("subtitle", ()),
-    ("stitle", ()),
-    ("page", ()),
-    ("space", ()),
-    ("expand", ()),
-    ("noexpand", ()),
-    (".assert", ()),
-    (".sim", ()),
-    ("#undef", ()),
-    ("elif", ()),
-    ("#elif", ()),
-]);
 
 /// Whether `word` (any case) is a directive or a mnemonic.
 pub(super) fn is_keyword(word: &str) -> bool {
@@ -137,11 +70,6 @@ impl<T: Copy + Send + Sync> Table<T> {
     pub(super) fn entries(&self) -> &'static [(&'static str, T)] {
         self.1
     }
-}
-
-/// A directive (lower case).
-pub(super) fn is_directive(l: &str) -> bool {
-    DIRECTIVES.get(l).is_some()
 }
 
 /// A special mnemonic (lower case).
@@ -338,12 +266,12 @@ pub(super) fn split_args(s: &str) -> Vec<(usize, String)> {
         .collect()
 }
 
-/// The operation of a line without define substitution (for conditionals
-/// and block capture), lower case.
-pub(super) fn op_word(raw: &str) -> Option<Cow<'_, str>> {
+/// The directive of a line's operation before define substitution (for
+/// conditionals and block capture).
+pub(super) fn line_directive(raw: &str) -> Option<Directive> {
     let code = &raw[..comment_start(raw)];
     let h = head_spans(code, &Map::default());
-    h.op.map(|(a, b)| lower(&code[a..b]))
+    h.op.and_then(|(a, b)| Directive::parse(&code[a..b]))
 }
 
 #[cfg(test)]
