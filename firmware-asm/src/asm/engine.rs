@@ -12,10 +12,8 @@ use picsim_emulator::image::{Image, SourceLine, Symbol, SymbolKind};
 use picsim_emulator::isa::{encode, Insn};
 
 use super::expr::{self, Env, ExprError};
-use super::lexer::{self, comment_start, Radix, Tok, TokKind};
-use super::{
-    AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective, SimKind,
-};
+use super::lexer::{self, comment_start, Radix, Tok};
+use super::{AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective};
 
 mod cond;
 mod directive;
@@ -27,14 +25,12 @@ mod special;
 mod syntax;
 
 use cond::Conds;
-use directive::{is_directive, Directive};
+use directive::{is_directive, Directive, Stmt};
 use encode::is_base_mnemonic;
 use files::text_lines;
 use macros::{Define, Macro};
 pub(super) use sections::assemble_object;
-use syntax::{
-    is_assign_at, is_special, line_directive, lower, read_ident, split_args, split_head, Head,
-};
+use syntax::{is_assign_at, is_special, line_directive, lower, split_args, split_head, Head};
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
 const MEM_WORDS: usize = 0x2200;
@@ -722,410 +718,137 @@ impl<'o> Asm<'o> {
         }
     }
 
-    /// One active line that is not a conditional or block start.
+    /// One active line that is not a conditional or block start: `#define`
+    /// substitution and `#v()`, then an assignment or a label alone, a
+    /// macro call, a directive ([`Asm::directive`]) or an instruction.
     fn line(&mut self, line: &Line, raw_code: &str, raw_head: Head) -> Result<Flow, E> {
         self.src = Some((line.file.clone(), line.lineno));
         if self.in_cblock {
-            let op = raw_head.op.as_ref().map(|(o, _)| lower(o));
-            if op.as_deref() == Some("endc") {
-                self.in_cblock = false;
-                return Ok(Flow::Next);
-            }
-            let mut text = self.substitute(raw_code).into_owned();
-            if text.contains("#v(") || text.contains("#V(") {
-                text = self.expand_hash_v(&text)?;
-            }
-            return self.cblock_line(&text).map(|_| Flow::Next);
+            return self.cblock_body(raw_code, &raw_head).map(|_| Flow::Next);
         }
-        let rawop = raw_head.op.as_ref().map(|(o, _)| lower(o));
-        let no_subst = matches!(rawop.as_deref(), Some("#define" | "#undefine" | "#undef"));
-        let (mut code, mut head);
-        if no_subst || self.defines.is_empty() {
-            code = Cow::Borrowed(raw_code);
-            head = raw_head;
-        } else {
-            code = self.substitute(raw_code);
-            // Unchanged text has the head run_lines found.
-            head = match code {
-                Cow::Borrowed(_) => raw_head,
-                Cow::Owned(_) => split_head(&code, &self.macros),
-            };
-        }
-        if code.contains("#v(") || code.contains("#V(") {
-            code = Cow::Owned(self.expand_hash_v(&code)?);
-            head = split_head(&code, &self.macros);
-        }
+        let (code, head) = self.expanded(raw_code, raw_head)?;
         let rest_raw = &code[head.rest..];
         let rest = rest_raw.trim_start();
         let rest_col = head.rest + (rest_raw.len() - rest.len());
-
-        // Assignments: `name = expr`, `name += expr`, `name++`.
-        if let (Some((name, lcol)), None) = (&head.label, &head.op) {
-            let t = rest.trim_start();
-            let off = rest_col + (rest.len() - t.len());
-            if is_assign_at(t) {
-                return self.assign(name, t, off, *lcol).map(|_| Flow::Next);
-            }
-        }
-
         let Some((op, opcol)) = head.op.clone() else {
-            if let Some((name, col)) = &head.label {
-                self.label_here(name, *col)?;
-            }
-            if !rest.trim().is_empty() {
-                return err(
-                    Some(1102),
-                    "Parser error: syntax error",
-                    rest_col + rest.len() - rest.trim_start().len(),
-                );
-            }
-            return Ok(Flow::Next);
+            return self.no_operation(&head, rest, rest_col).map(|_| Flow::Next);
         };
-        let opl = lower(&op);
-        let label = head.label.clone();
-        if let Some(code) = head.col1 {
-            let what = match code {
-                203 => "opcode",
-                205 => "directive",
-                _ => "call to macro",
-            };
-            self.diag(
-                Severity::Warning,
-                Some(code),
-                line,
-                0,
-                format!("Found {what} in column 1: \"{op}\""),
-            );
-        }
-
-        if head.col1 == Some(203)
-            && split_head(rest, &Map::default())
-                .op
-                .is_some_and(|(o, _)| is_directive(&lower(&o)))
-        {
-            return err(Some(1102), "Parser error: syntax error", rest_col);
-        }
-
-        // Macro call.
+        self.column1(&head, &op, rest, rest_col, line)?;
+        let s = Stmt {
+            label: head.label.clone(),
+            op: &op,
+            opcol,
+            rest,
+            rest_col,
+            line,
+        };
         if let Some(m) = self.macros.get(&op).cloned() {
-            if let Some((name, col)) = &label {
-                self.label_here(name, *col)?;
-            }
+            self.place_label(&s)?;
             return self.expand_macro(&m, rest, opcol);
         }
-
-        match &*opl {
-            "equ" => {
-                let (name, col) = label.ok_or(E {
-                    code: Some(129),
-                    msg: "equ needs a label".into(),
-                    col: opcol,
-                })?;
-                let v = self.eval_str(rest, rest_col)?;
-                if let Some(l) = self.cur_list.as_mut() {
-                    l.value = Some(v);
-                }
-                self.define_sym(&name, v, SymClass::Equ, col)?;
+        if let Some(d) = Directive::parse(&op) {
+            return self.directive(d, &s);
+        }
+        let opl = lower(&op);
+        if is_special(&opl) {
+            self.place_label(&s)?;
+            if let Some(r) = self.special(&opl, rest, rest_col, opcol, line) {
+                r?;
             }
-            "set" => {
-                let (name, col) = label.ok_or(E {
-                    code: Some(129),
-                    msg: "set needs a label".into(),
-                    col: opcol,
-                })?;
-                let v = self.eval_str(rest, rest_col)?;
-                if let Some(l) = self.cur_list.as_mut() {
-                    l.value = Some(v);
-                }
-                self.define_sym(&name, v, SymClass::Var, col)?;
-            }
-            "variable" | "constant" => {
-                let class = if &*opl == "variable" {
-                    SymClass::Var
-                } else {
-                    SymClass::Equ
-                };
-                for (off, arg) in split_args(rest) {
-                    let col = rest_col + off;
-                    let (name, value) = match arg.find('=') {
-                        Some(eq) => (
-                            arg[..eq].trim().to_string(),
-                            Some(self.eval_str(&arg[eq + 1..], col + eq + 1)?),
-                        ),
-                        None => (arg.clone(), None),
-                    };
-                    if value.is_none() && class == SymClass::Equ {
-                        return err(Some(129), "constant needs a value", col);
-                    }
-                    self.define_sym(&name, value.unwrap_or(0), class, col)?;
-                }
-            }
-            "cblock" => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if !rest.trim().is_empty() {
-                    self.cblock = Some(self.eval_str(rest, rest_col)?);
-                }
-                if self.cblock.is_none() {
-                    return err(Some(128), "cblock needs a start address", rest_col);
-                }
-                self.in_cblock = true;
-            }
-            "endc" => return err(Some(129), "endc without cblock", opcol),
-            "org" if self.reloc.is_some() => {
-                return err(
-                    Some(1102),
-                    "org in relocatable mode: use an absolute section (name code ADDR)",
-                    opcol,
-                )
-            }
-            "org" => self.org_directive(&label, rest, rest_col)?,
-            "#define" => self.hash_define(rest, rest_col)?,
-            "#undefine" | "#undef" => {
-                self.defines.remove(rest.trim());
-            }
-            "#include" | "include" => {
-                let t = rest.trim();
-                let (name, angle) =
-                    if let Some(n) = t.strip_prefix('<').and_then(|s| s.strip_suffix('>')) {
-                        (n, true)
-                    } else if let Some(n) = t.strip_prefix('"').and_then(|s| s.strip_suffix('"')) {
-                        (n, false)
-                    } else {
-                        (t, false)
-                    };
-                let col = rest_col + rest.len() - rest.trim_start().len();
-                self.depth += 1;
-                let r = self.include(name, line, col, angle);
-                self.depth -= 1;
-                return r;
-            }
-            "list" => {
-                self.list_on = true;
-                self.list_options(rest, rest_col, line)?;
-            }
-            "processor" => self.processor(rest, rest_col, line)?,
-            "radix" => self.radix_directive(rest, rest_col, line)?,
-            "errorlevel" => self.errorlevel(rest, rest_col, line)?,
-            "messg" => {
-                let text = self.string_arg(rest, rest_col)?;
-                if self.pass == 2 {
-                    self.messages.push(text.clone());
-                }
-                self.diag(
-                    Severity::Message,
-                    Some(301),
-                    line,
-                    opcol,
-                    format!("MESSAGE: \"{text}\""),
-                );
-            }
-            "error" => {
-                let text = self.string_arg(rest, rest_col)?;
-                return err(Some(101), format!("ERROR: ({text})"), opcol);
-            }
-            "local" => {}
-            "exitm" => return Ok(Flow::Exitm),
-            "end" => return Ok(Flow::End),
-            "pageselw" => self.pageselw(&label, rest, rest_col, opcol)?,
-            "banksel" | "bankisel" | "pagesel" => {
-                self.select_directive(&opl, &label, rest, rest_col, opcol)?
-            }
-            "__config" | "__fuses" => self.config(rest, rest_col, opcol, line)?,
-            "__idlocs" => self.idlocs(rest, rest_col, opcol, line)?,
-            "__maxram" => self.maxram_directive(rest, rest_col)?,
-            "__badram" => self.badram_directive(rest, rest_col, line)?,
-            "title" | "subtitle" | "stitle" | "page" | "space" | "expand" | "noexpand" => {}
-            "nolist" => self.list_on = false,
-            ".assert" | ".sim" => {
-                let text = self.string_arg(rest, rest_col)?;
-                if self.pass == 2 {
-                    self.asserts.push(SimDirective {
-                        kind: if &*opl == ".assert" {
-                            SimKind::Assert
-                        } else {
-                            SimKind::Sim
-                        },
-                        address: self.pc,
-                        text,
-                        file: line.file.to_string(),
-                        line: line.lineno,
-                    });
-                }
-            }
-            "res" => self.res_directive(&label, rest, rest_col, opcol)?,
-            "dw" | "data" | "db" | "da" | "dt" | "de" | "fill" => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if !self.reloc_data(&opl, rest, rest_col)? {
-                    self.data(&opl, rest, rest_col, line)?;
-                }
-            }
-            "code" | "udata" | "udata_shr" | "udata_ovr" | "idata" | "extern" | "global"
-                if self.reloc.is_some() =>
-            {
-                return self.reloc_directive(&opl, label, rest, rest_col, line);
-            }
-            _ if is_special(&opl) => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if let Some(r) = self.special(&opl, rest, rest_col, opcol, line) {
-                    r?;
-                }
-            }
-            _ if is_base_mnemonic(&opl) => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                let toks = self.lex(rest, rest_col)?;
-                self.instruction(&opl, &toks, opcol, rest_col + rest.len(), line)?;
-            }
-            // gpasm's object-only directives in absolute mode (the 18F
-            // access-bank ones too) and its 16-bit-only `code_pack`.
-            "code" | "udata" | "udata_shr" | "udata_ovr" | "idata" | "extern" | "global"
-            | "udata_acs" | "idata_acs" | "access_ovr"
-                if self.reloc.is_none() =>
-            {
-                return err(
-                    Some(149),
-                    format!("Directive only allowed when generating an object file: \"{op}\""),
-                    opcol,
-                )
-            }
-            "code_pack" => {
-                return err(
-                    Some(181),
-                    "code_pack is only supported on 16bit cores.",
-                    opcol,
-                )
-            }
-            _ => return err(Some(181), format!("Unknown opcode: \"{op}\""), opcol),
+        } else if is_base_mnemonic(&opl) {
+            self.place_label(&s)?;
+            let toks = self.lex(rest, rest_col)?;
+            self.instruction(&opl, &toks, opcol, rest_col + rest.len(), line)?;
+        } else {
+            return err(Some(181), format!("Unknown opcode: \"{op}\""), opcol);
         }
         Ok(Flow::Next)
     }
 
-    /// "org": set the address (in the EEPROM region, gpasm's HEX-byte
-    /// addressing: see [`Asm::put_eeprom_word`]), then the label.
-    fn org_directive(
+    /// The line after `#define` substitution (except of a `#define` or
+    /// `#undefine` line) and `#v()`, and its head.
+    fn expanded<'c>(
         &mut self,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-    ) -> Result<(), E> {
-        let v = self.eval_str(rest, rest_col)?;
-        if !(0..=u32::MAX as i64).contains(&v) {
+        raw_code: &'c str,
+        raw_head: Head,
+    ) -> Result<(Cow<'c, str>, Head), E> {
+        let raw_directive = raw_head.op.as_ref().and_then(|(o, _)| Directive::parse(o));
+        let no_subst = matches!(raw_directive, Some(Directive::Define | Directive::Undefine));
+        let (mut code, mut head) = if no_subst || self.defines.is_empty() {
+            (Cow::Borrowed(raw_code), raw_head)
+        } else {
+            let code = self.substitute(raw_code);
+            // Unchanged text has the head run_lines found.
+            let head = match code {
+                Cow::Borrowed(_) => raw_head,
+                Cow::Owned(_) => split_head(&code, &self.macros),
+            };
+            (code, head)
+        };
+        if code.contains("#v(") || code.contains("#V(") {
+            code = Cow::Owned(self.expand_hash_v(&code)?);
+            head = split_head(&code, &self.macros);
+        }
+        Ok((code, head))
+    }
+
+    /// A line without an operation: an assignment (`name = expr`,
+    /// `name += expr`, `name++`), a label alone, or nothing.
+    fn no_operation(&mut self, head: &Head, rest: &str, rest_col: usize) -> Result<(), E> {
+        if let Some((name, lcol)) = &head.label {
+            let t = rest.trim_start();
+            let off = rest_col + (rest.len() - t.len());
+            if is_assign_at(t) {
+                return self.assign(name, t, off, *lcol);
+            }
+            self.label_here(name, *lcol)?;
+        }
+        if !rest.trim().is_empty() {
             return err(
-                Some(220),
-                format!("Address exceeds maximum range for this processor: org 0x{v:X}"),
-                rest_col,
+                Some(1102),
+                "Parser error: syntax error",
+                rest_col + rest.len() - rest.trim_start().len(),
             );
         }
-        if (0x2100..0x2200).contains(&v) {
-            // gpasm addresses the EEPROM region in HEX bytes: each
-            // EEPROM byte takes two, so org 0x2100 + 2n is byte n.
-            // gpasm 1.4 does so only below org 0x2200 (bytes 0-127):
-            // org 0x2200 is the word 0x2200 (BADROM, Warning 220).
-            // An odd org is an odd HEX byte address: the words go
-            // one byte up (see put_eeprom_word).
-            self.pc = 0x2100 + (v as u32 - 0x2100) / 2;
-            self.ee_odd = v % 2 != 0;
-        } else {
-            self.pc = v as u32;
-            self.ee_odd = false;
-        }
-        if let Some(l) = self.cur_list.as_mut() {
-            l.addr = Some(v as u32);
-        }
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
         Ok(())
     }
 
-    /// `pageselw k`: `movlw` of the page number, `movwf PCLATH`.
-    fn pageselw(
+    /// gpasm's column-1 diagnostics: Warning 203/205/206 for an opcode,
+    /// directive or macro call there, and Error 1102 for an opcode in
+    /// column 1 followed by a directive.
+    fn column1(
         &mut self,
-        label: &Option<(String, usize)>,
+        head: &Head,
+        op: &str,
         rest: &str,
         rest_col: usize,
-        opcol: usize,
+        line: &Line,
     ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        let v = self.eval_str(rest, rest_col)?;
-        // gpasm 1.4 loads the page number (not the PCLATH bits).
-        self.put_insn(
-            Insn::Movlw {
-                k: ((v >> 11) & 3) as u8,
-            },
-            opcol,
-        )?;
-        self.put_insn(Insn::Movwf { f: 0x0A }, opcol)?;
-        Ok(())
-    }
-
-    /// `banksel`, `bankisel`, `pagesel`: the `bcf`/`bsf` pairs of the bank or
-    /// page bits (relocatable operands through `reloc_select`).
-    fn select_directive(
-        &mut self,
-        opl: &str,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        opcol: usize,
-    ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        if self.reloc_select(opl, rest, rest_col, opcol)? {
+        let Some(code) = head.col1 else {
             return Ok(());
-        }
-        let v = self.eval_str(rest, rest_col)?;
-        match opl {
-            "banksel" => {
-                let bank = (v >> 7) & 3;
-                self.bit_op(bank & 1 != 0, 3, 5, opcol)?;
-                self.bit_op(bank & 2 != 0, 3, 6, opcol)?;
-            }
-            "bankisel" => self.bit_op((v >> 8) & 1 != 0, 3, 7, opcol)?,
-            _ => {
-                let page = (v >> 11) & 3;
-                self.bit_op(page & 1 != 0, 0x0A, 3, opcol)?;
-                self.bit_op(page & 2 != 0, 0x0A, 4, opcol)?;
-            }
+        };
+        let what = match code {
+            203 => "opcode",
+            205 => "directive",
+            _ => "call to macro",
+        };
+        self.diag(
+            Severity::Warning,
+            Some(code),
+            line,
+            0,
+            format!("Found {what} in column 1: \"{op}\""),
+        );
+        if code == 203
+            && split_head(rest, &Map::default())
+                .op
+                .is_some_and(|(o, _)| is_directive(&o))
+        {
+            return err(Some(1102), "Parser error: syntax error", rest_col);
         }
         Ok(())
     }
 
-    /// `res n`: n erased words (0x3FFF), as gpasm writes them in absolute
-    /// mode.
-    fn res_directive(
-        &mut self,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        opcol: usize,
-    ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        let n = self.eval_str(rest, rest_col)?;
-        if !(0..=0x2200).contains(&n) {
-            return err(Some(126), format!("res count {n} out of range"), rest_col);
-        }
-        if self.reloc_res(n) {
-            return Ok(());
-        }
-        // gpasm (absolute mode) writes erased words for `res`.
-        for _ in 0..n {
-            self.put_word(0x3FFF, opcol)?;
-        }
-        Ok(())
-    }
     fn label_here(&mut self, name: &str, col: usize) -> Result<(), E> {
         if let Some(l) = self.cur_list.as_mut() {
             if l.addr.is_none() {
@@ -1134,269 +857,6 @@ impl<'o> Asm<'o> {
         }
         let value = self.reloc_label(name, col)?.unwrap_or(self.pc as i64);
         self.define_sym(name, value, SymClass::Label, col)
-    }
-
-    fn string_arg(&mut self, rest: &str, col: usize) -> Result<String, E> {
-        let toks = self.lex(rest, col)?;
-        let mut s = String::new();
-        for t in &toks {
-            match &t.kind {
-                TokKind::Str(b) => s.push_str(&String::from_utf8_lossy(b)),
-                TokKind::Op(",") => {}
-                _ => return Ok(rest.trim().trim_matches('"').to_string()),
-            }
-        }
-        Ok(s)
-    }
-
-    fn assign(&mut self, name: &str, t: &str, off: usize, lcol: usize) -> Result<(), E> {
-        let old = self.syms.get(name).map(|s| s.value);
-        let get_old = |me: &Self| -> Result<i64, E> {
-            old.ok_or_else(|| E {
-                code: Some(113),
-                msg: format!("Symbol not previously defined: \"{name}\""),
-                col: lcol,
-            })
-            .or_else(|e| if me.pass == 1 { Ok(0) } else { Err(e) })
-        };
-        let v = if t.starts_with("++") {
-            get_old(self)? + 1
-        } else if t.starts_with("--") {
-            get_old(self)? - 1
-        } else {
-            let ops = [
-                "<<=", ">>=", "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=", "=",
-            ];
-            let op = ops
-                .iter()
-                .find(|o| t.starts_with(**o))
-                .copied()
-                .unwrap_or("=");
-            let rhs = self.eval_str(&t[op.len()..], off + op.len())?;
-            if op == "=" {
-                rhs
-            } else {
-                let a = get_old(self)?;
-                match op {
-                    "<<=" => expr::shl(a, rhs),
-                    ">>=" => expr::shr(a, rhs),
-                    "+=" => a + rhs,
-                    "-=" => a - rhs,
-                    "*=" => a * rhs,
-                    "/=" | "%=" if rhs == 0 => return err(Some(1105), "Divide by zero", off),
-                    "/=" => a / rhs,
-                    "%=" => a % rhs,
-                    "&=" => a & rhs,
-                    "|=" => a | rhs,
-                    _ => a ^ rhs,
-                }
-            }
-        };
-        if let Some(l) = self.cur_list.as_mut() {
-            l.value = Some(v);
-        }
-        self.define_sym(name, v as i32 as i64, SymClass::Var, lcol)
-    }
-
-    fn cblock_line(&mut self, text: &str) -> Result<(), E> {
-        for (off, item) in split_args(text) {
-            let (name, count) = match item.split_once(':') {
-                // gpasm 1.4: `name:` needs a size.
-                Some((_, c)) if c.trim().is_empty() => {
-                    return err(Some(1102), "Parser error: syntax error", off + item.len())
-                }
-                Some((n, c)) => (n.trim().to_string(), self.eval_str(c, off + n.len() + 1)?),
-                None => (item.clone(), 1),
-            };
-            if name.is_empty() || read_ident(name.as_bytes(), 0) != name.len() {
-                return err(Some(1102), format!("bad cblock item \"{item}\""), off);
-            }
-            if !(0..=0x200).contains(&count) {
-                return err(
-                    Some(126),
-                    format!("cblock size {count} out of range (0..512)"),
-                    off,
-                );
-            }
-            let addr = self.cblock.unwrap_or(0);
-            self.define_sym(&name, addr, SymClass::Cblock, off)?;
-            if self.pass == 2 && count > 0 {
-                self.ram.push((addr as u32, count as u32));
-            }
-            self.cblock = Some(addr + count);
-        }
-        Ok(())
-    }
-
-    fn bit_op(&mut self, set: bool, f: u8, b: u8, col: usize) -> Result<(), E> {
-        let insn = if set {
-            Insn::Bsf { f, b }
-        } else {
-            Insn::Bcf { f, b }
-        };
-        self.put_insn(insn, col)
-    }
-
-    /// Values of a data directive's operands: strings as bytes, expressions as one value.
-    fn data_items(&mut self, rest: &str, col: usize) -> Result<Vec<Result<i64, Vec<u8>>>, E> {
-        let mut out = Vec::new();
-        for (off, arg) in split_args(rest) {
-            let toks = self.lex(&arg, col + off)?;
-            if let [Tok {
-                kind: TokKind::Str(s),
-                ..
-            }] = toks.as_slice()
-            {
-                out.push(Err(s.clone()));
-            } else {
-                out.push(Ok(self.eval_toks(&toks, col + off + arg.len())?));
-            }
-        }
-        Ok(out)
-    }
-
-    fn data(&mut self, op: &str, rest: &str, col: usize, line: &Line) -> Result<(), E> {
-        if op == "fill" {
-            let args = split_args(rest);
-            if args.len() != 2 {
-                return err(Some(128), "fill needs a value and a count", col);
-            }
-            let count = self.eval_str(&args[1].1, col + args[1].0)?;
-            if !(0..=0x2200).contains(&count) {
-                return err(
-                    Some(126),
-                    format!("fill count {count} out of range"),
-                    col + args[1].0,
-                );
-            }
-            let vt = args[0].1.trim();
-            let inner = vt
-                .strip_prefix('(')
-                .and_then(|s| s.strip_suffix(')'))
-                .map(str::trim);
-            let insn_text = inner.filter(|s| {
-                let w = &s[..read_ident(s.as_bytes(), 0)];
-                is_base_mnemonic(&w.to_ascii_lowercase())
-            });
-            for _ in 0..count {
-                let word = match insn_text {
-                    Some(s) => {
-                        let n = read_ident(s.as_bytes(), 0);
-                        let base = col + args[0].0 + 1;
-                        let toks = self.lex(&s[n..], base + n)?;
-                        self.insn_word(
-                            &s[..n].to_ascii_lowercase(),
-                            &toks,
-                            base,
-                            base + s.len(),
-                            line,
-                        )?
-                    }
-                    None => (self.eval_str(vt, col + args[0].0)? & 0x3FFF) as u16,
-                };
-                self.put_word(word, col)?;
-            }
-            return Ok(());
-        }
-        let items = self.data_items(rest, col)?;
-        if items.is_empty() {
-            return err(Some(128), "Missing argument(s)", col);
-        }
-        let bytes_of = |items: &[Result<i64, Vec<u8>>]| -> Vec<i64> {
-            let mut b = Vec::new();
-            for it in items {
-                match it {
-                    Ok(v) => b.push(*v),
-                    Err(s) => b.extend(s.iter().map(|&c| c as i64)),
-                }
-            }
-            b
-        };
-        match op {
-            "dt" => {
-                for v in bytes_of(&items) {
-                    self.put_insn(
-                        Insn::Retlw {
-                            k: (v & 0xFF) as u8,
-                        },
-                        col,
-                    )?;
-                }
-            }
-            "de" => {
-                for v in bytes_of(&items) {
-                    self.put_word((v & 0xFF) as u16, col)?;
-                }
-            }
-            "db" => {
-                let b = bytes_of(&items);
-                for &v in &b {
-                    if !(-128..=255).contains(&v) {
-                        self.diag(
-                            Severity::Warning,
-                            Some(202),
-                            line,
-                            col,
-                            format!(
-                                "Argument out of range. Least significant bits used. {} ({}) > 0xff",
-                                v as i32,
-                                encode::c_hex(v)
-                            ),
-                        );
-                    }
-                }
-                for pair in b.chunks(2) {
-                    let w = ((pair[0] & 0xFF) << 8) | pair.get(1).map(|x| x & 0xFF).unwrap_or(0);
-                    self.word_303(w, line, col)?;
-                }
-            }
-            "da" => {
-                for it in &items {
-                    match it {
-                        Ok(v) => self.word_303(*v, line, col)?,
-                        Err(s) => {
-                            for pair in s.chunks(2) {
-                                let w = ((pair[0] as i64 & 0x7F) << 7)
-                                    | pair.get(1).map(|&x| x as i64 & 0x7F).unwrap_or(0);
-                                self.put_word(w as u16, col)?;
-                            }
-                        }
-                    }
-                }
-            }
-            _ => {
-                // dw / data
-                for it in &items {
-                    match it {
-                        Ok(v) => self.word_303(*v, line, col)?,
-                        Err(s) => {
-                            for pair in s.chunks(2) {
-                                let w = ((pair[0] as i64) << 8)
-                                    | pair.get(1).map(|&x| x as i64).unwrap_or(0);
-                                self.word_303(w, line, col)?;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// A data word: gpasm keeps 16 bits, then truncates a word wider than
-    /// 14 bits with Message 303.
-    fn word_303(&mut self, v: i64, line: &Line, col: usize) -> Result<(), E> {
-        let v = v & 0xFFFF;
-        if v > 0x3FFF {
-            self.diag(
-                Severity::Message,
-                Some(303),
-                line,
-                col,
-                format!("Program word too large. Truncated to core size: 0x{v:04X}"),
-            );
-        }
-        self.put_word((v & 0x3FFF) as u16, col)
     }
 
     /// Run the top-level file `name` (its lines come from the file cache

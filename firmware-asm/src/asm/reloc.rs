@@ -49,16 +49,6 @@ pub(super) enum Kind {
 }
 
 impl Kind {
-    pub(super) fn from_directive(d: &str) -> Option<Kind> {
-        Some(match d {
-            "code" => Kind::Code,
-            "udata" => Kind::Udata,
-            "udata_shr" => Kind::UdataShr,
-            "udata_ovr" => Kind::UdataOvr,
-            "idata" => Kind::Idata,
-            _ => return None,
-        })
-    }
     fn default_name(self) -> &'static str {
         match self {
             Kind::Code => ".code",

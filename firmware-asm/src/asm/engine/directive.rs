@@ -15,10 +15,16 @@
 //! | blocks | `macro endm local exitm while endw` | `macros.rs` |
 //! | object mode | `code udata udata_shr udata_ovr idata extern global` | `sections.rs` |
 
+mod data;
+mod device;
 pub(super) mod options;
+mod placement;
+mod symbols;
 
 use super::super::reloc::Kind;
+use super::lexer::{Tok, TokKind};
 use super::syntax::Table;
+use super::{err, Asm, Flow, Line, SymClass, E};
 use crate::asm::SimKind;
 
 /// One directive.
@@ -69,10 +75,8 @@ pub(super) enum Directive {
     Exitm,
     While,
     Endw,
-    /// `code udata udata_shr udata_ovr idata` (object mode).
-    Section(Kind),
-    Extern,
-    Global,
+    /// `code udata udata_shr udata_ovr idata extern global` (object mode).
+    Object(ObjectOp),
     /// `udata_acs idata_acs access_ovr`: the 18F's access-bank sections.
     AccessSection,
     /// `code_pack` (16-bit cores only).
@@ -102,6 +106,15 @@ pub(super) enum DataOp {
     De,
     /// `fill value, count`.
     Fill,
+}
+
+/// The object-file directives of the 14-bit core.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum ObjectOp {
+    /// A section of this kind.
+    Section(Kind),
+    Extern,
+    Global,
 }
 
 /// The conditionals.
@@ -189,13 +202,13 @@ pub(super) static DIRECTIVES: Table<Directive> = Table::new(&[
 /// The object-file directives: not keywords to the column rule (in
 /// column 1 they are labels, as in gpasm).
 static OBJECT_DIRECTIVES: Table<Directive> = Table::new(&[
-    ("code", D::Section(Kind::Code)),
-    ("udata", D::Section(Kind::Udata)),
-    ("udata_shr", D::Section(Kind::UdataShr)),
-    ("udata_ovr", D::Section(Kind::UdataOvr)),
-    ("idata", D::Section(Kind::Idata)),
-    ("extern", D::Extern),
-    ("global", D::Global),
+    ("code", D::Object(ObjectOp::Section(Kind::Code))),
+    ("udata", D::Object(ObjectOp::Section(Kind::Udata))),
+    ("udata_shr", D::Object(ObjectOp::Section(Kind::UdataShr))),
+    ("udata_ovr", D::Object(ObjectOp::Section(Kind::UdataOvr))),
+    ("idata", D::Object(ObjectOp::Section(Kind::Idata))),
+    ("extern", D::Object(ObjectOp::Extern)),
+    ("global", D::Object(ObjectOp::Global)),
     ("udata_acs", D::AccessSection),
     ("idata_acs", D::AccessSection),
     ("access_ovr", D::AccessSection),
@@ -220,4 +233,120 @@ impl Directive {
 /// A directive keyword (any case; not the object-file directives).
 pub(super) fn is_directive(word: &str) -> bool {
     DIRECTIVES.get(word).is_some()
+}
+
+/// One directive or instruction line, split: what every handler needs.
+pub(super) struct Stmt<'a> {
+    /// The label and its column.
+    pub(super) label: Option<(String, usize)>,
+    /// The operation as written, and its column.
+    pub(super) op: &'a str,
+    pub(super) opcol: usize,
+    /// The operands (leading blanks trimmed), and their column.
+    pub(super) rest: &'a str,
+    pub(super) rest_col: usize,
+    pub(super) line: &'a Line,
+}
+
+/// The syntax error gpasm's parser gives (Error 1102).
+pub(super) fn syntax<T>(col: usize) -> Result<T, E> {
+    err(Some(1102), "Parser error: syntax error", col)
+}
+
+/// Split tokens on top-level commas, keeping empty operands.
+pub(super) fn split_toks(toks: &[Tok]) -> Vec<&[Tok]> {
+    let mut out = Vec::new();
+    let mut depth = 0i32;
+    let mut start = 0;
+    for (k, t) in toks.iter().enumerate() {
+        match t.kind {
+            TokKind::Op("(") => depth += 1,
+            TokKind::Op(")") => depth -= 1,
+            TokKind::Op(",") if depth == 0 => {
+                out.push(&toks[start..k]);
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&toks[start..]);
+    out
+}
+
+/// Error 149: gpasm's object-only directives in absolute mode (the 18F
+/// access-bank ones too).
+fn object_only(s: &Stmt) -> Result<Flow, E> {
+    err(
+        Some(149),
+        format!(
+            "Directive only allowed when generating an object file: \"{}\"",
+            s.op
+        ),
+        s.opcol,
+    )
+}
+
+impl Asm<'_> {
+    /// Define the label of `s`, if any, at the current address.
+    pub(super) fn place_label(&mut self, s: &Stmt) -> Result<(), E> {
+        match &s.label {
+            Some((name, col)) => self.label_here(name, *col),
+            None => Ok(()),
+        }
+    }
+
+    /// Run directive `d`.
+    pub(super) fn directive(&mut self, d: Directive, s: &Stmt) -> Result<Flow, E> {
+        let (rest, col, line) = (s.rest, s.rest_col, s.line);
+        match d {
+            D::Equ => self.equ(s, SymClass::Equ)?,
+            D::Set => self.equ(s, SymClass::Var)?,
+            D::Variable => self.variables(s, SymClass::Var)?,
+            D::Constant => self.variables(s, SymClass::Equ)?,
+            D::Cblock => self.cblock(s)?,
+            D::Endc => return err(Some(129), "endc without cblock", s.opcol),
+            D::Org => self.org(s)?,
+            D::Res => self.res(s)?,
+            D::Select(which) => self.select(which, s)?,
+            D::Pageselw => self.pageselw(s)?,
+            D::Data(op) => self.data(op, s)?,
+            D::Config => self.config(rest, col, s.opcol, line)?,
+            D::Idlocs => self.idlocs(rest, col, s.opcol, line)?,
+            D::Maxram => self.maxram_directive(rest, col)?,
+            D::Badram => self.badram_directive(rest, col, line)?,
+            D::List => self.list(s)?,
+            D::Nolist => self.list_on = false,
+            D::Processor => self.processor(rest, col, line)?,
+            D::Radix => self.radix_directive(rest, col, line)?,
+            D::Errorlevel => self.errorlevel(rest, col, line)?,
+            D::Messg => self.messg(s)?,
+            D::Error => self.error_directive(s)?,
+            D::Sim(kind) => self.sim_directive(kind, s)?,
+            D::Layout | D::Local => {}
+            D::End => return Ok(Flow::End),
+            D::Exitm => return Ok(Flow::Exitm),
+            D::Define => self.hash_define(rest, col)?,
+            D::Undefine => {
+                self.defines.remove(rest.trim());
+            }
+            D::Include => return self.include_directive(s),
+            D::Object(op) if self.reloc.is_some() => return self.reloc_directive(op, s),
+            D::Object(_) => return object_only(s),
+            D::AccessSection if self.reloc.is_none() => return object_only(s),
+            D::CodePack => {
+                return err(
+                    Some(181),
+                    "code_pack is only supported on 16bit cores.",
+                    s.opcol,
+                )
+            }
+            // Conditionals and blocks are run before `#define`
+            // substitution (`run_lines`): one that only substitution made
+            // is not one, nor are the access-bank sections in object mode.
+            D::Cond(_) | D::Macro | D::Endm | D::While | D::Endw | D::AccessSection => {
+                return err(Some(181), format!("Unknown opcode: \"{}\"", s.op), s.opcol)
+            }
+        }
+        Ok(Flow::Next)
+    }
 }

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use super::{err, Asm, Flow, Line, E};
+use super::{err, Asm, Flow, Line, Stmt, E};
 use crate::asm::Severity;
 
 /// The directory of `file` (empty when it has none).
@@ -171,5 +171,21 @@ impl Asm<'_> {
         } else {
             Flow::Next
         })
+    }
+
+    /// `#include "name"`, `#include <name>`, `include name`.
+    pub(super) fn include_directive(&mut self, s: &Stmt) -> Result<Flow, E> {
+        let t = s.rest.trim();
+        let (name, angle) = if let Some(n) = t.strip_prefix('<').and_then(|s| s.strip_suffix('>')) {
+            (n, true)
+        } else if let Some(n) = t.strip_prefix('"').and_then(|s| s.strip_suffix('"')) {
+            (n, false)
+        } else {
+            (t, false)
+        };
+        self.depth += 1;
+        let r = self.include(name, s.line, s.rest_col, angle);
+        self.depth -= 1;
+        r
     }
 }

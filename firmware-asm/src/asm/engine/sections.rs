@@ -8,6 +8,7 @@ use std::rc::Rc;
 
 use super::super::reloc::{Kind, RelocType, State};
 use super::super::{AsmError, AsmOptions, Diagnostic, Severity};
+use super::directive::{DataOp, ObjectOp, Select, Stmt};
 use super::lexer::{Tok, TokKind};
 use super::{err, split_args, Asm, Flow, Line, SymClass, E};
 
@@ -17,31 +18,24 @@ impl Asm<'_> {
     }
 
     /// `code`, `udata`, `udata_shr`, `udata_ovr`, `idata`, `extern`, `global`.
-    pub(super) fn reloc_directive(
-        &mut self,
-        op: &str,
-        label: Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        line: &Line,
-    ) -> Result<Flow, E> {
+    pub(super) fn reloc_directive(&mut self, op: ObjectOp, s: &Stmt) -> Result<Flow, E> {
+        let (label, rest, rest_col, line) = (&s.label, s.rest, s.rest_col, s.line);
         match op {
-            "extern" => {
+            ObjectOp::Extern => {
                 for (off, name) in split_args(rest) {
                     let name = name.trim().to_string();
                     let v = self.state().declare_extern(&name);
                     self.define_sym(&name, v, SymClass::Label, rest_col + off)?;
                 }
             }
-            "global" => {
+            ObjectOp::Global => {
                 for (_, name) in split_args(rest) {
                     let name = name.trim().to_string();
                     let (f, l) = (line.file.clone(), line.lineno);
                     self.state().globals.push((name, f, l));
                 }
             }
-            _ => {
-                let kind = Kind::from_directive(op).expect("a section directive");
+            ObjectOp::Section(kind) => {
                 let addr = if rest.trim().is_empty() {
                     None
                 } else {
@@ -246,7 +240,7 @@ impl Asm<'_> {
     /// words and one relocation. `false` when the operand is absolute.
     pub(super) fn reloc_select(
         &mut self,
-        op: &str,
+        which: Select,
         rest: &str,
         rest_col: usize,
         opcol: usize,
@@ -261,10 +255,10 @@ impl Asm<'_> {
         let Some((id, off)) = State::decode(v) else {
             return Ok(false);
         };
-        let (kind, words) = match op {
-            "banksel" => (RelocType::Banksel, 2),
-            "bankisel" => (RelocType::Ibanksel, 1),
-            _ => (RelocType::PageselBits, 2),
+        let (kind, words) = match which {
+            Select::Banksel => (RelocType::Banksel, 2),
+            Select::Bankisel => (RelocType::Ibanksel, 1),
+            Select::Pagesel => (RelocType::PageselBits, 2),
         };
         self.add_reloc(id, off, kind, rest_col)?;
         for _ in 0..words {
@@ -289,7 +283,8 @@ impl Asm<'_> {
     /// Data directives in relocatable mode: bytes in an idata section,
     /// relocatable words (`dw`/`data`/`dt` of symbols) in a code section.
     /// `false` when the ordinary path applies.
-    pub(super) fn reloc_data(&mut self, op: &str, rest: &str, col: usize) -> Result<bool, E> {
+    pub(super) fn reloc_data(&mut self, op: DataOp, s: &Stmt) -> Result<bool, E> {
+        let (rest, col) = (s.rest, s.rest_col);
         let Some(kind) = self.reloc.as_ref().map(|r| r.current().map(|s| s.kind)) else {
             return Ok(false);
         };
@@ -300,12 +295,15 @@ impl Asm<'_> {
                 for it in items {
                     match (op, it) {
                         (_, Err(s)) => bytes.extend(s),
-                        ("db" | "de", Ok(v)) => bytes.push((v & 0xFF) as u8),
-                        ("dw" | "data", Ok(v)) => bytes.extend(((v & 0xFFFF) as u16).to_le_bytes()),
+                        (DataOp::Db | DataOp::De, Ok(v)) => bytes.push((v & 0xFF) as u8),
+                        (DataOp::Dw, Ok(v)) => bytes.extend(((v & 0xFFFF) as u16).to_le_bytes()),
                         _ => {
                             return err(
                                 Some(1102),
-                                format!("\"{op}\" is not supported in an idata section"),
+                                format!(
+                                    "\"{}\" is not supported in an idata section",
+                                    s.op.to_ascii_lowercase()
+                                ),
                                 col,
                             )
                         }
@@ -320,7 +318,7 @@ impl Asm<'_> {
                 self.pc += bytes.len() as u32;
                 Ok(true)
             }
-            Some(Kind::Code) if matches!(op, "dw" | "data" | "dt") => {
+            Some(Kind::Code) if matches!(op, DataOp::Dw | DataOp::Dt) => {
                 let items = self.data_items(rest, col)?;
                 if items
                     .iter()
@@ -341,7 +339,7 @@ impl Asm<'_> {
                             }
                             None => v,
                         };
-                        let w = if op == "dt" {
+                        let w = if op == DataOp::Dt {
                             0x3400 | (w & 0xFF)
                         } else {
                             w & 0x3FFF

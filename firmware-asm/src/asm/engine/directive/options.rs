@@ -1,36 +1,11 @@
-//! gpasm's option directives, with its checks and diagnostics: `list`
-//! options, `processor`, `radix`, `errorlevel`, `__config`/`__fuses`,
-//! `__idlocs`, `__maxram` and `__badram`. A child of `engine` (it extends
-//! the pass state `Asm`).
+//! Option and message directives, with gpasm's checks and diagnostics:
+//! `list` and its options, `processor`, `radix`, `errorlevel`, `messg`,
+//! `error`, and picsim's `.assert`/`.sim`.
 
 use super::super::lexer::{Radix, Tok, TokKind};
 use super::super::{err, split_args, Asm, Line, E};
-use crate::asm::{HexFormat, Severity};
-
-/// The syntax error gpasm's parser gives (Error 1102).
-fn syntax<T>(col: usize) -> Result<T, E> {
-    err(Some(1102), "Parser error: syntax error", col)
-}
-
-/// Split tokens on top-level commas, keeping empty operands.
-fn split_toks(toks: &[Tok]) -> Vec<&[Tok]> {
-    let mut out = Vec::new();
-    let mut depth = 0i32;
-    let mut start = 0;
-    for (k, t) in toks.iter().enumerate() {
-        match t.kind {
-            TokKind::Op("(") => depth += 1,
-            TokKind::Op(")") => depth -= 1,
-            TokKind::Op(",") if depth == 0 => {
-                out.push(&toks[start..k]);
-                start = k + 1;
-            }
-            _ => {}
-        }
-    }
-    out.push(&toks[start..]);
-    out
-}
+use super::{split_toks, syntax, Stmt};
+use crate::asm::{HexFormat, Severity, SimDirective, SimKind};
 
 /// True when `toks` is one operand of a unary operator: a number, a name,
 /// or one parenthesised group.
@@ -76,12 +51,7 @@ fn constant(toks: &[Tok]) -> Option<i64> {
 
 impl Asm<'_> {
     /// `processor NAME` (and `list p=NAME`).
-    pub(in crate::asm::engine) fn processor(
-        &mut self,
-        rest: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    pub(super) fn processor(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let name = rest.trim();
         if name.is_empty() {
             return syntax(col);
@@ -126,12 +96,7 @@ impl Asm<'_> {
 
     /// `radix NAME` / `list r=NAME`: an unknown name is Warning 218 (hex),
     /// a number is Error 124.
-    pub(in crate::asm::engine) fn radix_value(
-        &mut self,
-        v: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    pub(super) fn radix_value(&mut self, v: &str, col: usize, line: &Line) -> Result<(), E> {
         let v = v.trim();
         if v.is_empty() {
             return err(Some(128), "Missing argument(s).", col);
@@ -157,12 +122,7 @@ impl Asm<'_> {
         Ok(())
     }
 
-    pub(in crate::asm::engine) fn radix_directive(
-        &mut self,
-        rest: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    pub(super) fn radix_directive(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let parts = split_args(rest);
         if parts.len() > 1 {
             return syntax(col + parts[1].0);
@@ -171,12 +131,7 @@ impl Asm<'_> {
     }
 
     /// `list` options, validated as gpasm 1.4 does.
-    pub(in crate::asm::engine) fn list_options(
-        &mut self,
-        rest: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    pub(super) fn list_options(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         if rest.trim().is_empty() {
             return Ok(());
         }
@@ -250,12 +205,7 @@ impl Asm<'_> {
 
     /// `errorlevel` operands: `0`/`1`/`2`, `-N` (suppress message N),
     /// `+N` (enable it again); bare numbers are decimal here.
-    pub(in crate::asm::engine) fn errorlevel(
-        &mut self,
-        rest: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    pub(super) fn errorlevel(&mut self, rest: &str, col: usize, line: &Line) -> Result<(), E> {
         let saved = self.radix;
         self.radix = Radix::Dec;
         let toks = self.lex(rest, col);
@@ -309,170 +259,62 @@ impl Asm<'_> {
         Ok(())
     }
 
-    /// `__config [addr,] value` and `__fuses value`: a value wider than
-    /// 14 bits is truncated with Message 303.
-    pub(in crate::asm::engine) fn config(
-        &mut self,
-        rest: &str,
-        col: usize,
-        opcol: usize,
-        line: &Line,
-    ) -> Result<(), E> {
-        let args = split_args(rest);
-        let (addr, (off, vtext)) = match args.len() {
-            0 => return err(Some(128), "Missing argument(s).", col),
-            1 => (0x2007, args[0].clone()),
-            2 => (self.eval_str(&args[0].1, col + args[0].0)?, args[1].clone()),
-            _ => return syntax(col + args[2].0),
-        };
-        let v = self.eval_str(&vtext, col + off)?;
-        if addr != 0x2007 {
-            return err(
-                Some(126),
-                format!("Configuration address 0x{addr:X} is not 0x2007"),
-                col,
-            );
-        }
-        if !(0..=0x3FFF).contains(&v) {
-            self.diag(
-                Severity::Message,
-                Some(303),
-                line,
-                col + off,
-                format!(
-                    "Program word too large. Truncated to core size: 0x{:04X}",
-                    v as u32
-                ),
-            );
-        }
-        let save = self.pc;
-        self.pc = 0x2007;
-        self.config_write = true;
-        let r = self.put_word((v & 0x3FFF) as u16, opcol);
-        self.config_write = false;
-        self.pc = save;
-        if let Some(l) = self.cur_list.as_mut() {
-            l.addr = Some(0x2007);
-        }
-        r
+    /// `list [options]`: listing on, then the options.
+    pub(super) fn list(&mut self, s: &Stmt) -> Result<(), E> {
+        self.list_on = true;
+        self.list_options(s.rest, s.rest_col, s.line)
     }
 
-    /// `__idlocs value`: four nibbles at 0x2000-0x2003; a value wider than
-    /// 16 bits keeps its last four hex digits (Message 304).
-    pub(in crate::asm::engine) fn idlocs(
-        &mut self,
-        rest: &str,
-        col: usize,
-        opcol: usize,
-        line: &Line,
-    ) -> Result<(), E> {
-        let v = self.eval_str(rest, col)?;
-        if !(0..=0xFFFF).contains(&v) {
-            self.diag(
-                Severity::Message,
-                Some(304),
-                line,
-                col,
-                format!(
-                    "An ID Locations value too large. Last four hex digits used: 0x{:X} ==> 0x{:04X}",
-                    v as u32,
-                    v & 0xFFFF
-                ),
-            );
+    /// `messg "text"`: Message 301, and the text kept for the caller.
+    pub(super) fn messg(&mut self, s: &Stmt) -> Result<(), E> {
+        let text = self.string_arg(s.rest, s.rest_col)?;
+        if self.pass == 2 {
+            self.messages.push(text.clone());
         }
-        let save = self.pc;
-        self.pc = 0x2000;
-        self.config_write = true;
-        let mut r = Ok(());
-        for k in 0..4 {
-            let nib = ((v >> (12 - 4 * k)) & 0xF) as u16;
-            r = r.and(self.put_word(nib, opcol));
-        }
-        self.config_write = false;
-        self.pc = save;
-        r
-    }
-
-    /// `__maxram addr`: the highest data address (Warning 219 above it).
-    pub(in crate::asm::engine) fn maxram_directive(
-        &mut self,
-        rest: &str,
-        col: usize,
-    ) -> Result<(), E> {
-        self.maxram = self.eval_str(rest, col)?;
+        self.diag(
+            Severity::Message,
+            Some(301),
+            s.line,
+            s.opcol,
+            format!("MESSAGE: \"{text}\""),
+        );
         Ok(())
     }
 
-    /// `__badram a[-b], ...`: data addresses that are not implemented
-    /// (Warning 219 on use).
-    pub(in crate::asm::engine) fn badram_directive(
-        &mut self,
-        rest: &str,
-        col: usize,
-        line: &Line,
-    ) -> Result<(), E> {
+    /// `error "text"`: Error 101.
+    pub(super) fn error_directive(&mut self, s: &Stmt) -> Result<(), E> {
+        let text = self.string_arg(s.rest, s.rest_col)?;
+        err(Some(101), format!("ERROR: ({text})"), s.opcol)
+    }
+
+    /// `.assert "text"` / `.sim "text"`: kept (pass 2) with the address
+    /// they stand at, for the simulator; nothing is assembled.
+    pub(super) fn sim_directive(&mut self, kind: SimKind, s: &Stmt) -> Result<(), E> {
+        let text = self.string_arg(s.rest, s.rest_col)?;
+        if self.pass == 2 {
+            self.asserts.push(SimDirective {
+                kind,
+                address: self.pc,
+                text,
+                file: s.line.file.to_string(),
+                line: s.line.lineno,
+            });
+        }
+        Ok(())
+    }
+
+    /// A string operand: the quoted strings' text (commas between them
+    /// ignored), else the operand text without its quotes.
+    fn string_arg(&mut self, rest: &str, col: usize) -> Result<String, E> {
         let toks = self.lex(rest, col)?;
-        if toks.is_empty() {
-            return err(Some(128), "Missing argument(s).", col);
+        let mut s = String::new();
+        for t in &toks {
+            match &t.kind {
+                TokKind::Str(b) => s.push_str(&String::from_utf8_lossy(b)),
+                TokKind::Op(",") => {}
+                _ => return Ok(rest.trim().trim_matches('"').to_string()),
+            }
         }
-        for arg in split_toks(&toks) {
-            let Some(first) = arg.first() else {
-                return err(Some(128), "Missing argument(s).", col + rest.len());
-            };
-            if let TokKind::Str(s) = &first.kind {
-                return err(
-                    Some(124),
-                    format!("Illegal argument: \"{}\"", String::from_utf8_lossy(s)),
-                    first.col,
-                );
-            }
-            // A range `a-b`: the first top-level binary minus.
-            let mut depth = 0;
-            let mut dash = None;
-            for (k, t) in arg.iter().enumerate().skip(1) {
-                match t.kind {
-                    TokKind::Op("(") => depth += 1,
-                    TokKind::Op(")") => depth -= 1,
-                    TokKind::Op("-") if depth == 0 => {
-                        let prev_is_op = matches!(&arg[k - 1].kind, TokKind::Op(o) if *o != ")");
-                        if !prev_is_op {
-                            dash = Some(k);
-                            break;
-                        }
-                    }
-                    _ => {}
-                }
-            }
-            let end_col = arg.last().map(|t| t.col + 1).unwrap_or(col);
-            let (lo, hi) = match dash {
-                Some(k) => {
-                    if k + 1 >= arg.len() {
-                        return syntax(end_col);
-                    }
-                    let lo = self.eval_toks(&arg[..k], arg[k].col)?;
-                    let hi = self.eval_toks(&arg[k + 1..], end_col)?;
-                    (lo, hi)
-                }
-                None => {
-                    let v = self.eval_toks(arg, end_col)?;
-                    (v, v)
-                }
-            };
-            if lo > hi {
-                self.diag(
-                    Severity::Warning,
-                    Some(219),
-                    line,
-                    first.col,
-                    format!(
-                        "Invalid RAM location specified. Start{{{:#x}}} > End{{{:#x}}}",
-                        lo as u32, hi as u32
-                    ),
-                );
-                continue;
-            }
-            self.badram.push((lo, hi));
-        }
-        Ok(())
+        Ok(s)
     }
 }
