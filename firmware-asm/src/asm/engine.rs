@@ -24,11 +24,10 @@ mod syntax;
 
 use cond::Conds;
 use directive::{is_directive, Directive, Stmt};
-use encode::is_base_mnemonic;
 use files::text_lines;
 use macros::{Define, Macro};
 pub(super) use sections::assemble_object;
-use syntax::{is_assign_at, is_special, line_directive, lower, split_args, split_head, Head};
+use syntax::{is_assign_at, keyword, line_directive, lower, split_args, split_head, Head, Keyword};
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
 const MEM_WORDS: usize = 0x2200;
@@ -617,23 +616,23 @@ impl<'o> Asm<'o> {
             self.place_label(&s)?;
             return self.expand_macro(&m, rest, opcol);
         }
-        if let Some(d) = Directive::parse(&op) {
-            return self.directive(d, &s);
-        }
-        let opl = lower(&op);
-        if is_special(&opl) {
-            self.place_label(&s)?;
-            if let Some(r) = self.special(&opl, rest, rest_col, opcol, line) {
-                r?;
+        match keyword(&op) {
+            Some(Keyword::Directive(d) | Keyword::ObjectDirective(d)) => self.directive(d, &s),
+            Some(Keyword::Special(_)) => {
+                self.place_label(&s)?;
+                if let Some(r) = self.special(&lower(&op), rest, rest_col, opcol, line) {
+                    r?;
+                }
+                Ok(Flow::Next)
             }
-        } else if is_base_mnemonic(&opl) {
-            self.place_label(&s)?;
-            let toks = self.lex(rest, rest_col)?;
-            self.instruction(&opl, &toks, opcol, rest_col + rest.len(), line)?;
-        } else {
-            return err(Some(181), format!("Unknown opcode: \"{op}\""), opcol);
+            Some(Keyword::Mnemonic(_)) => {
+                self.place_label(&s)?;
+                let toks = self.lex(rest, rest_col)?;
+                self.instruction(&lower(&op), &toks, opcol, rest_col + rest.len(), line)?;
+                Ok(Flow::Next)
+            }
+            None => err(Some(181), format!("Unknown opcode: \"{op}\""), opcol),
         }
-        Ok(Flow::Next)
     }
 
     /// The line after `#define` substitution (except of a `#define` or

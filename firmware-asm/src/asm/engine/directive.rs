@@ -23,7 +23,7 @@ mod symbols;
 
 use super::super::reloc::Kind;
 use super::lexer::{Tok, TokKind};
-use super::syntax::Table;
+use super::syntax::{keyword, Keyword};
 use super::{err, Asm, Flow, Line, SymClass, E};
 use crate::asm::SimKind;
 
@@ -132,7 +132,7 @@ use Directive as D;
 
 /// The directive keywords: words that gpasm's column rule treats as an
 /// operation even in column 1 (see `syntax::head_spans`).
-pub(super) static DIRECTIVES: Table<Directive> = Table::new(&[
+pub(super) const DIRECTIVES: &[(&str, Directive)] = &[
     ("equ", D::Equ),
     ("set", D::Set),
     ("variable", D::Variable),
@@ -197,11 +197,11 @@ pub(super) static DIRECTIVES: Table<Directive> = Table::new(&[
     ("noexpand", D::Layout),
     (".assert", D::Sim(SimKind::Assert)),
     (".sim", D::Sim(SimKind::Sim)),
-]);
+];
 
 /// The object-file directives: not keywords to the column rule (in
 /// column 1 they are labels, as in gpasm).
-static OBJECT_DIRECTIVES: Table<Directive> = Table::new(&[
+pub(super) const OBJECT_DIRECTIVES: &[(&str, Directive)] = &[
     ("code", D::Object(ObjectOp::Section(Kind::Code))),
     ("udata", D::Object(ObjectOp::Section(Kind::Udata))),
     ("udata_shr", D::Object(ObjectOp::Section(Kind::UdataShr))),
@@ -213,12 +213,15 @@ static OBJECT_DIRECTIVES: Table<Directive> = Table::new(&[
     ("idata_acs", D::AccessSection),
     ("access_ovr", D::AccessSection),
     ("code_pack", D::CodePack),
-]);
+];
 
 impl Directive {
     /// The directive `word` (any case) names, if any.
     pub(super) fn parse(word: &str) -> Option<Directive> {
-        DIRECTIVES.get(word).or_else(|| OBJECT_DIRECTIVES.get(word))
+        match keyword(word)? {
+            Keyword::Directive(d) | Keyword::ObjectDirective(d) => Some(d),
+            _ => None,
+        }
     }
 
     /// The conditional, if this is one.
@@ -232,7 +235,7 @@ impl Directive {
 
 /// A directive keyword (any case; not the object-file directives).
 pub(super) fn is_directive(word: &str) -> bool {
-    DIRECTIVES.get(word).is_some()
+    matches!(keyword(word), Some(Keyword::Directive(_)))
 }
 
 /// One directive or instruction line, split: what every handler needs.

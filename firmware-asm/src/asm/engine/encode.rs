@@ -8,7 +8,7 @@ use picsim_emulator::isa::{encode, Dest, Insn};
 
 use super::super::reloc::RelocType;
 use super::lexer::{Tok, TokKind};
-use super::syntax::Table;
+use super::syntax::{keyword, Keyword};
 use super::{err, Asm, Line, E};
 use crate::asm::Severity;
 
@@ -36,7 +36,7 @@ pub(super) enum Shape {
 use Shape::{Bare, Branch, File, FileBit, FileDest, Literal, Tris};
 
 /// The base mnemonics (lower case) and their shapes.
-pub(super) static MNEMONICS: Table<Shape> = Table::new(&[
+pub(super) const MNEMONICS: &[(&str, Shape)] = &[
     ("addwf", FileDest(|f, d| Insn::Addwf { f, d })),
     ("andwf", FileDest(|f, d| Insn::Andwf { f, d })),
     ("comf", FileDest(|f, d| Insn::Comf { f, d })),
@@ -74,11 +74,19 @@ pub(super) static MNEMONICS: Table<Shape> = Table::new(&[
     ("return", Bare(Insn::Return)),
     ("sleep", Bare(Insn::Sleep)),
     ("option", Bare(Insn::Option)),
-]);
+];
 
 /// A base mnemonic (lower case).
 pub(super) fn is_base_mnemonic(l: &str) -> bool {
-    MNEMONICS.get(l).is_some()
+    shape_of(l).is_some()
+}
+
+/// The shape of base mnemonic `op` (any case).
+pub(super) fn shape_of(op: &str) -> Option<Shape> {
+    match keyword(op)? {
+        Keyword::Mnemonic(shape) => Some(shape),
+        _ => None,
+    }
 }
 
 /// One instruction's operands, split on top-level commas, and where the
@@ -185,7 +193,7 @@ impl Asm<'_> {
         end: usize,
         line: &Line,
     ) -> Result<u16, E> {
-        let Some(shape) = MNEMONICS.get(op) else {
+        let Some(shape) = shape_of(op) else {
             return err(Some(181), format!("Unknown opcode: \"{op}\""), opcol);
         };
         let ops = Operands::split(toks, end);
@@ -391,7 +399,7 @@ mod tests {
     /// operand count of its instructions.
     #[test]
     fn table_matches_the_instruction_set() {
-        for &(name, shape) in MNEMONICS.entries() {
+        for &(name, shape) in MNEMONICS {
             let insn = match shape {
                 FileDest(make) => make(0x21, Dest::W),
                 File(make) => make(0x21),
@@ -409,7 +417,7 @@ mod tests {
                 + usize::from(matches!(shape, FileBit(_) | Literal(_) | Branch(..) | Tris));
             assert_eq!(*arity(shape).end(), operands, "{name}");
         }
-        assert_eq!(MNEMONICS.entries().len(), 37);
+        assert_eq!(MNEMONICS.len(), 37);
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! `addcf` gives gpasm's Message 318 ("Special Instruction Mnemonic
 //! used"); the others give none.
 
-use super::syntax::Table;
+use super::syntax::{keyword, Keyword};
 use super::{split_args, Asm, Line, E};
 use crate::asm::Severity;
 
@@ -42,7 +42,7 @@ pub(super) enum Special {
 }
 
 /// The special mnemonics (lower case).
-pub(super) static SPECIALS: Table<Special> = Table::new(&[
+pub(super) const SPECIALS: &[(&str, Special)] = &[
     (
         "addcf",
         Special::Expand(&[Fixed("btfsc", "3,0"), Rest("incf", "")]),
@@ -104,7 +104,7 @@ pub(super) static SPECIALS: Table<Special> = Table::new(&[
     ("tstf", Special::Expand(&[Rest("movf", ",1")])),
     ("lcall", Special::Long("call")),
     ("lgoto", Special::Long("goto")),
-]);
+];
 
 impl Asm<'_> {
     /// Assemble special mnemonic `op` (lower case) with operand text `rest`
@@ -117,7 +117,10 @@ impl Asm<'_> {
         opcol: usize,
         line: &Line,
     ) -> Option<Result<(), E>> {
-        let parts = match SPECIALS.get(op)? {
+        let Some(Keyword::Special(special)) = keyword(op) else {
+            return None;
+        };
+        let parts = match special {
             Special::Expand(parts) => parts,
             Special::Long(branch) => {
                 return Some(self.long_branch(branch, rest, rest_col, opcol, line))

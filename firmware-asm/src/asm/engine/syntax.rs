@@ -6,25 +6,72 @@ use std::borrow::Cow;
 use std::rc::Rc;
 use std::sync::OnceLock;
 
-use super::directive::{Directive, DIRECTIVES};
-use super::encode::{is_base_mnemonic, MNEMONICS};
+use super::directive::{Directive, DIRECTIVES, OBJECT_DIRECTIVES};
+use super::encode::{Shape, MNEMONICS};
 use super::lexer::{comment_start, ident_char, ident_start};
-use super::special::SPECIALS;
+use super::special::{Special, SPECIALS};
 use super::{Macro, Map};
 
-/// Whether `word` (any case) is a directive or a mnemonic.
+/// What a keyword is.
+#[derive(Clone, Copy)]
+pub(super) enum Keyword {
+    /// A directive of gpasm's keyword list (an operation even in column 1).
+    Directive(Directive),
+    /// An object-file directive (in column 1 a label, as in gpasm).
+    ObjectDirective(Directive),
+    /// A special mnemonic.
+    Special(Special),
+    /// A base mnemonic.
+    Mnemonic(Shape),
+}
+
+/// Every keyword packed ([`pack`]) and sorted once, for one binary search
+/// on integers per word (every word of every line is looked up: scanning
+/// lists took a fifth of the run time, comparing strings another tenth).
+struct Keywords {
+    keys: Vec<u128>,
+    values: Vec<Keyword>,
+}
+
+static KEYWORDS: OnceLock<Keywords> = OnceLock::new();
+
+fn keywords() -> &'static Keywords {
+    KEYWORDS.get_or_init(|| {
+        let mut all: Vec<(u128, Keyword)> = DIRECTIVES
+            .iter()
+            .map(|&(w, d)| (w, Keyword::Directive(d)))
+            .chain(
+                OBJECT_DIRECTIVES
+                    .iter()
+                    .map(|&(w, d)| (w, Keyword::ObjectDirective(d))),
+            )
+            .chain(SPECIALS.iter().map(|&(w, s)| (w, Keyword::Special(s))))
+            .chain(MNEMONICS.iter().map(|&(w, s)| (w, Keyword::Mnemonic(s))))
+            .map(|(w, k)| (pack(w).expect("keywords are at most 16 bytes"), k))
+            .collect();
+        all.sort_unstable_by_key(|e| e.0);
+        Keywords {
+            keys: all.iter().map(|e| e.0).collect(),
+            values: all.iter().map(|e| e.1).collect(),
+        }
+    })
+}
+
+/// The keyword `word` (any case) is, if any.
+pub(super) fn keyword(word: &str) -> Option<Keyword> {
+    let k = pack(word)?;
+    let t = keywords();
+    t.keys.binary_search(&k).ok().map(|i| t.values[i])
+}
+
+/// Whether `word` (any case) is a directive keyword or a mnemonic.
 pub(super) fn is_keyword(word: &str) -> bool {
-    let Some(k) = pack(word) else {
-        return false;
-    };
-    DIRECTIVES.get_packed(k).is_some()
-        || MNEMONICS.get_packed(k).is_some()
-        || SPECIALS.get_packed(k).is_some()
+    !matches!(keyword(word), None | Some(Keyword::ObjectDirective(_)))
 }
 
 /// A word of at most 16 bytes, lowered to ASCII lower case, as one integer
 /// (`None` when longer: no keyword is).
-pub(super) fn pack(word: &str) -> Option<u128> {
+fn pack(word: &str) -> Option<u128> {
     let b = word.as_bytes();
     if b.len() > 16 {
         return None;
@@ -35,51 +82,9 @@ pub(super) fn pack(word: &str) -> Option<u128> {
     )
 }
 
-/// A keyword table packed and sorted once, for a binary search on
-/// integers (every word of every line is looked up: scanning the lists
-/// took a fifth of the run time, comparing strings another tenth). Each
-/// keyword carries a value (its directive, its operand shape).
-pub(super) struct Table<T: 'static>(OnceLock<Vec<(u128, T)>>, &'static [(&'static str, T)]);
-
-impl<T: Copy + Send + Sync> Table<T> {
-    pub(super) const fn new(list: &'static [(&'static str, T)]) -> Table<T> {
-        Table(OnceLock::new(), list)
-    }
-
-    /// The value of the packed word `k` ([`pack`]).
-    pub(super) fn get_packed(&self, k: u128) -> Option<T> {
-        let v = self.0.get_or_init(|| {
-            let mut v: Vec<(u128, T)> = self
-                .1
-                .iter()
-                .map(|&(w, t)| (pack(w).expect("keywords are at most 16 bytes"), t))
-                .collect();
-            v.sort_unstable_by_key(|e| e.0);
-            v
-        });
-        v.binary_search_by_key(&k, |e| e.0).ok().map(|i| v[i].1)
-    }
-
-    /// The value of `word` (any case).
-    pub(super) fn get(&self, word: &str) -> Option<T> {
-        pack(word).and_then(|k| self.get_packed(k))
-    }
-
-    /// The entries, in table order.
-    #[cfg(test)]
-    pub(super) fn entries(&self) -> &'static [(&'static str, T)] {
-        self.1
-    }
-}
-
-/// A special mnemonic (lower case).
-pub(super) fn is_special(l: &str) -> bool {
-    SPECIALS.get(l).is_some()
-}
-
-/// A base or special mnemonic (lower case).
+/// A base or special mnemonic (any case).
 pub(super) fn is_mnemonic(l: &str) -> bool {
-    is_base_mnemonic(l) || is_special(l)
+    matches!(keyword(l), Some(Keyword::Special(_) | Keyword::Mnemonic(_)))
 }
 
 /// `word` in ASCII lower case, borrowed when it is already (the operation
@@ -277,6 +282,17 @@ pub(super) fn line_directive(raw: &str) -> Option<Directive> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// No word is in two keyword lists (one lookup answers for all).
+    #[test]
+    fn keywords_are_distinct() {
+        let k = &keywords().keys;
+        assert!(k.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(
+            k.len(),
+            DIRECTIVES.len() + OBJECT_DIRECTIVES.len() + SPECIALS.len() + MNEMONICS.len()
+        );
+    }
 
     #[test]
     fn column_rule() {
