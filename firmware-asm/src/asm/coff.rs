@@ -86,10 +86,48 @@ fn stamp() -> u32 {
         .unwrap_or(0)
 }
 
+/// The symbol table of an object: the `.file` entries, the externs, each
+/// section with its labels (then its `auto` labels), `.eof`; and the symbol
+/// number of each of the state's symbols.
+struct Symbols {
+    syms: Vec<Sym>,
+    count: u32,
+    /// The source files (the top-level one first), and the symbol number of
+    /// each one's `.file` entry.
+    files: Vec<Rc<str>>,
+    file_index: Vec<u32>,
+    sym_index: Vec<u32>,
+}
+
+/// The file offsets of each section's data, relocations and line records
+/// (0 when it has none), and of the symbol table.
+struct Layout {
+    data_at: Vec<u32>,
+    rel_at: Vec<u32>,
+    line_at: Vec<u32>,
+    symptr: u32,
+}
+
 /// The COFF bytes of an assembled relocatable source (`top` is the main
 /// source file's name).
 pub(super) fn write_object(state: &State, top: &str) -> Vec<u8> {
     let mut strings = Strings(Vec::new());
+    let t = symbols(state, top, &mut strings);
+    let l = layout(state);
+    let mut out = Vec::new();
+    write_headers(&mut out, state, &t, &l, &strings);
+    write_sections(&mut out, state, &t, &l);
+    debug_assert_eq!(out.len() as u32, l.symptr);
+    for s in &t.syms {
+        push_sym(&mut out, s);
+    }
+    out.extend_from_slice(&(strings.0.len() as u32 + 4).to_le_bytes());
+    out.extend_from_slice(&strings.0);
+    out
+}
+
+/// The symbol table (names longer than 8 bytes go to `strings`).
+fn symbols(state: &State, top: &str, strings: &mut Strings) -> Symbols {
     // Files: the top-level source, then every file that emitted code.
     let mut files: Vec<Rc<str>> = vec![Rc::from(top)];
     for s in &state.sections {
@@ -181,7 +219,17 @@ pub(super) fn write_object(state: &State, top: &str) -> Vec<u8> {
         aux: None,
     });
     count += 1;
+    Symbols {
+        syms,
+        count,
+        files,
+        file_index,
+        sym_index,
+    }
+}
 
+/// Where each part of the object goes.
+fn layout(state: &State) -> Layout {
     let nsec = state.sections.len();
     let headers = 20 + 18 + 40 * nsec;
     let mut data_at = Vec::new();
@@ -203,14 +251,22 @@ pub(super) fn write_object(state: &State, top: &str) -> Vec<u8> {
         line_at.push(if s.lines.is_empty() { 0 } else { at });
         at += 16 * s.lines.len() as u32;
     }
-    let symptr = at;
+    Layout {
+        data_at,
+        rel_at,
+        line_at,
+        symptr: at,
+    }
+}
 
-    let mut out = Vec::new();
+/// The file header, the optional header and the section headers.
+fn write_headers(out: &mut Vec<u8>, state: &State, t: &Symbols, l: &Layout, strings: &Strings) {
+    let nsec = state.sections.len();
     out.extend_from_slice(&0x1240u16.to_le_bytes());
     out.extend_from_slice(&(nsec as u16).to_le_bytes());
     out.extend_from_slice(&stamp().to_le_bytes());
-    out.extend_from_slice(&symptr.to_le_bytes());
-    out.extend_from_slice(&count.to_le_bytes());
+    out.extend_from_slice(&l.symptr.to_le_bytes());
+    out.extend_from_slice(&t.count.to_le_bytes());
     out.extend_from_slice(&18u16.to_le_bytes());
     out.extend_from_slice(&0u16.to_le_bytes());
     out.extend_from_slice(&0x5678u16.to_le_bytes());
@@ -235,16 +291,20 @@ pub(super) fn write_object(state: &State, top: &str) -> Vec<u8> {
         out.extend_from_slice(&addr.to_le_bytes());
         out.extend_from_slice(&addr.to_le_bytes());
         out.extend_from_slice(&s.size.to_le_bytes());
-        out.extend_from_slice(&data_at[k].to_le_bytes());
-        out.extend_from_slice(&rel_at[k].to_le_bytes());
-        out.extend_from_slice(&line_at[k].to_le_bytes());
+        out.extend_from_slice(&l.data_at[k].to_le_bytes());
+        out.extend_from_slice(&l.rel_at[k].to_le_bytes());
+        out.extend_from_slice(&l.line_at[k].to_le_bytes());
         out.extend_from_slice(&(s.relocs.len() as u16).to_le_bytes());
         out.extend_from_slice(&(s.lines.len() as u16).to_le_bytes());
         let abs = if s.addr.is_some() { 0x1000 } else { 0 };
         out.extend_from_slice(&(s.kind.flags() | abs).to_le_bytes());
     }
+}
+
+/// Each section's data, then the relocations, then the line records.
+fn write_sections(out: &mut Vec<u8>, state: &State, t: &Symbols, l: &Layout) {
     for (k, s) in state.sections.iter().enumerate() {
-        if data_at[k] != 0 {
+        if l.data_at[k] != 0 {
             let mut d = s.data.clone();
             d.resize(s.size as usize, 0);
             out.extend_from_slice(&d);
@@ -253,28 +313,21 @@ pub(super) fn write_object(state: &State, top: &str) -> Vec<u8> {
     for s in &state.sections {
         for r in &s.relocs {
             out.extend_from_slice(&r.at.to_le_bytes());
-            out.extend_from_slice(&sym_index[r.sym].to_le_bytes());
+            out.extend_from_slice(&t.sym_index[r.sym].to_le_bytes());
             out.extend_from_slice(&r.offset.to_le_bytes());
             out.extend_from_slice(&(r.kind as u16).to_le_bytes());
         }
     }
     for s in &state.sections {
         for (addr, f, line) in &s.lines {
-            let fi = files.iter().position(|g| **g == **f).unwrap_or(0);
-            out.extend_from_slice(&file_index[fi].to_le_bytes());
+            let fi = t.files.iter().position(|g| **g == **f).unwrap_or(0);
+            out.extend_from_slice(&t.file_index[fi].to_le_bytes());
             out.extend_from_slice(&(*line as u16).to_le_bytes());
             out.extend_from_slice(&addr.to_le_bytes());
             out.extend_from_slice(&0u16.to_le_bytes());
             out.extend_from_slice(&0u32.to_le_bytes());
         }
     }
-    debug_assert_eq!(out.len() as u32, symptr);
-    for s in &syms {
-        push_sym(&mut out, s);
-    }
-    out.extend_from_slice(&(strings.0.len() as u32 + 4).to_le_bytes());
-    out.extend_from_slice(&strings.0);
-    out
 }
 
 /// Offset (as the string table counts, from its size field) of `s`.
