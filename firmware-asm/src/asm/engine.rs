@@ -6,34 +6,33 @@
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::hash::{BuildHasherDefault, Hasher};
-use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use picsim_emulator::image::{Image, SourceLine, Symbol, SymbolKind};
-use picsim_emulator::isa::{encode, Dest, Insn};
-
 use super::expr::{self, Env, ExprError};
-use super::lexer::{self, comment_start, ident_char, ident_start, Radix, Tok, TokKind};
-use super::{
-    AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective, SimKind,
-};
+use super::lexer::{self, comment_start, Radix, Tok};
+use super::{AsmError, AsmOptions, Assembly, Diagnostic, HexFormat, Severity, SimDirective};
 
-#[path = "directives.rs"]
-mod directives;
-#[path = "special.rs"]
+mod cond;
+mod directive;
+mod encode;
+mod files;
+mod macros;
+mod memory;
+mod sections;
 mod special;
+mod syntax;
 
-#[path = "engine_reloc.rs"]
-mod reloc_hooks;
-pub(super) use reloc_hooks::assemble_object;
+use cond::Conds;
+use directive::{is_directive, Directive, Stmt};
+use files::text_lines;
+use macros::{Define, Macro};
+pub(super) use sections::assemble_object;
+use syntax::{is_assign_at, keyword, line_directive, lower, split_args, split_head, Head, Keyword};
 
 /// Highest word address + 1 the assembler tracks (program, IDs, config, EEPROM).
 const MEM_WORDS: usize = 0x2200;
 /// Iteration limit of one `while` loop (gpasm's: Error 140 past it).
 const WHILE_LIMIT: usize = 256;
-/// Highest word address + 1 that code may be placed at (gpasm: Error 117,
-/// "Address wrapped around 0").
-const ADDR_LIMIT: u32 = 0x1_0000;
 /// Source lines one pass may run through, counting every repetition of a
 /// `while` body and macro expansion: a runaway source (nested loops that
 /// never end) stops with an error instead of running for minutes.
@@ -100,33 +99,11 @@ struct Sym {
     class: SymClass,
 }
 
-#[derive(Clone, Debug)]
-struct Define {
-    params: Option<Vec<String>>,
-    body: String,
-}
-
-#[derive(Debug)]
-struct Macro {
-    params: Vec<String>,
-    body: Vec<Line>,
-}
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Flow {
     Next,
     Exitm,
     End,
-}
-
-struct Cond {
-    /// This branch is being assembled.
-    active: bool,
-    /// Some branch of this if has been taken.
-    taken: bool,
-    /// The enclosing context is active.
-    parent: bool,
-    line: Line,
 }
 
 /// One listed line (kept as data: the listing text is only built when
@@ -170,7 +147,7 @@ struct Asm<'o> {
     src: Option<(Rc<str>, usize)>,
     /// Pass 2: (word address, file, line) for every program word emitted.
     line_table: Vec<(u32, Rc<str>, usize)>,
-    /// Relocatable mode (`-c`): sections, relocations (see `engine_reloc`).
+    /// Relocatable mode (`-c`): sections, relocations (see `sections`).
     reloc: Option<Box<super::reloc::State>>,
     /// Relocatable mode: the object's file name, upper case.
     object_name: String,
@@ -201,9 +178,6 @@ struct Asm<'o> {
     /// Error 118 was given: gpasm reports the first overwrite only.
     overwrite_reported: bool,
 }
-
-/// HEX byte address of the EEPROM region (word 0x2100).
-const EE_BYTE: u32 = 0x4200;
 
 struct Lookup<'a> {
     syms: &'a Map<String, Sym>,
@@ -272,447 +246,6 @@ fn err<T>(code: Option<u16>, msg: impl Into<String>, col: usize) -> Result<T, E>
         msg: msg.into(),
         col,
     })
-}
-
-const DIRECTIVES: &[&str] = &[
-    "equ",
-    "set",
-    "variable",
-    "constant",
-    "cblock",
-    "endc",
-    "org",
-    "#define",
-    "#undefine",
-    "#include",
-    "include",
-    "list",
-    "nolist",
-    "radix",
-    "errorlevel",
-    "messg",
-    "error",
-    "if",
-    "ifdef",
-    "ifndef",
-    "else",
-    "endif",
-    "#if",
-    "#ifdef",
-    "#ifndef",
-    "#else",
-    "#endif",
-    "while",
-    "endw",
-    "macro",
-    "endm",
-    "local",
-    "exitm",
-    "banksel",
-    "bankisel",
-    "pagesel",
-    "pageselw",
-    "__fuses",
-    "__config",
-    "__idlocs",
-    "__maxram",
-    "__badram",
-    "de",
-    "dt",
-    "dw",
-    "data",
-    "db",
-    "da",
-    "fill",
-    "end",
-    "res",
-    "processor",
-    "title",
-    "subtitle",
-    "stitle",
-    "page",
-    "space",
-    "expand",
-    "noexpand",
-    ".assert",
-    ".sim",
-    "#undef",
-    "elif",
-    "#elif",
-];
-
-const MNEMONICS: &[&str] = &[
-    "addwf", "andwf", "clrf", "clrw", "comf", "decf", "decfsz", "incf", "incfsz", "iorwf", "movf",
-    "movwf", "nop", "rlf", "rrf", "subwf", "swapf", "xorwf", "bcf", "bsf", "btfsc", "btfss",
-    "addlw", "andlw", "call", "clrwdt", "goto", "iorlw", "movlw", "retfie", "retlw", "return",
-    "sleep", "sublw", "xorlw", "option", "tris",
-];
-
-/// Whether `word` (any case) is a directive or a mnemonic.
-fn is_keyword(word: &str) -> bool {
-    let Some(k) = pack(word) else {
-        return false;
-    };
-    DIRECTIVE_SET.has(k) || MNEMONIC_SET.has(k) || SPECIAL_SET.has(k)
-}
-
-/// A word of at most 16 bytes, lowered to ASCII lower case, as one integer
-/// (`None` when longer: no keyword is).
-fn pack(word: &str) -> Option<u128> {
-    let b = word.as_bytes();
-    if b.len() > 16 {
-        return None;
-    }
-    Some(
-        b.iter()
-            .fold(0u128, |k, c| (k << 8) | u128::from(c.to_ascii_lowercase())),
-    )
-}
-
-/// One keyword list packed and sorted once, for a binary search on
-/// integers (every word of every line is looked up: scanning the lists
-/// took a fifth of the run time, comparing strings another tenth).
-struct Sorted(std::sync::OnceLock<Vec<u128>>, &'static [&'static str]);
-
-impl Sorted {
-    const fn new(list: &'static [&'static str]) -> Sorted {
-        Sorted(std::sync::OnceLock::new(), list)
-    }
-
-    fn has(&self, k: u128) -> bool {
-        let v = self.0.get_or_init(|| {
-            let mut v: Vec<u128> = self
-                .1
-                .iter()
-                .map(|w| pack(w).expect("keywords are at most 16 bytes"))
-                .collect();
-            v.sort_unstable();
-            v
-        });
-        v.binary_search(&k).is_ok()
-    }
-
-    /// Whether the lower-case word `l` is in the list.
-    fn contains(&self, l: &str) -> bool {
-        pack(l).is_some_and(|k| self.has(k))
-    }
-}
-
-static DIRECTIVE_SET: Sorted = Sorted::new(DIRECTIVES);
-static MNEMONIC_SET: Sorted = Sorted::new(MNEMONICS);
-static SPECIAL_SET: Sorted = Sorted::new(special::SPECIALS);
-
-/// A directive (lower case).
-fn is_directive(l: &str) -> bool {
-    DIRECTIVE_SET.contains(l)
-}
-
-/// A base mnemonic (lower case).
-fn is_base_mnemonic(l: &str) -> bool {
-    MNEMONIC_SET.contains(l)
-}
-
-/// A special mnemonic (lower case).
-fn is_special(l: &str) -> bool {
-    SPECIAL_SET.contains(l)
-}
-
-/// A base or special mnemonic (lower case).
-fn is_mnemonic(l: &str) -> bool {
-    is_base_mnemonic(l) || is_special(l)
-}
-
-/// `word` in ASCII lower case, borrowed when it is already (the operation
-/// of every line is lowered, often more than once, and a new string each
-/// time was a tenth of the allocations).
-fn lower(word: &str) -> Cow<'_, str> {
-    if word.bytes().any(|c| c.is_ascii_uppercase()) {
-        Cow::Owned(word.to_ascii_lowercase())
-    } else {
-        Cow::Borrowed(word)
-    }
-}
-
-/// The head of a line as byte ranges of the code (no allocation): label
-/// (start, end), operation (start, end), where the operands start, and
-/// gpasm's column-1 warning.
-#[derive(Clone, Copy, Debug, Default)]
-struct Spans {
-    label: Option<(usize, usize)>,
-    op: Option<(usize, usize)>,
-    rest: usize,
-    col1: Option<u16>,
-}
-
-/// The head of a line: label, operation and where the operands start.
-#[derive(Debug, Default)]
-struct Head {
-    label: Option<(String, usize)>,
-    op: Option<(String, usize)>,
-    rest: usize,
-    /// gpasm's column-1 warning (203 opcode, 205 directive, 206 macro call).
-    col1: Option<u16>,
-}
-
-fn read_ident(b: &[u8], i: usize) -> usize {
-    let mut j = i;
-    if j < b.len() && ident_start(b[j]) {
-        j += 1;
-        while j < b.len() && ident_char(b[j]) {
-            j += 1;
-        }
-    }
-    j
-}
-
-fn skip_ws(b: &[u8], mut i: usize) -> usize {
-    while i < b.len() && b[i].is_ascii_whitespace() {
-        i += 1;
-    }
-    i
-}
-
-/// Split a line (comment already removed) into label / op / operands using
-/// gpasm's column rule.
-fn split_head(code: &str, macros: &Map<String, Rc<Macro>>) -> Head {
-    let sp = head_spans(code, macros);
-    Head {
-        label: sp.label.map(|(a, b)| (code[a..b].to_string(), a)),
-        op: sp.op.map(|(a, b)| (code[a..b].to_string(), a)),
-        rest: sp.rest,
-        col1: sp.col1,
-    }
-}
-
-/// [`split_head`] as byte ranges.
-fn head_spans(code: &str, macros: &Map<String, Rc<Macro>>) -> Spans {
-    let b = code.as_bytes();
-    let mut h = Spans::default();
-    let mut i = 0;
-    if !b.is_empty() && !b[0].is_ascii_whitespace() {
-        let j = read_ident(b, 0);
-        if j == 0 {
-            h.rest = 0;
-            return h;
-        }
-        let word = &code[..j];
-        let colon = b.get(j) == Some(&b':');
-        let next = skip_ws(b, j + colon as usize);
-        let next_word = &code[next..read_ident(b, next)];
-        let next_is_def = matches!(
-            &*lower(next_word),
-            "equ" | "set" | "macro" | "variable" | "constant"
-        ) || b.get(next) == Some(&b'=');
-        // A mnemonic in column 1 is an opcode even before `equ` (gpasm:
-        // `B equ 6` is a syntax error, B being a special mnemonic).
-        if !colon
-            && (!next_is_def || is_mnemonic(&lower(word)))
-            && (word.starts_with('#') || is_keyword(word) || macros.contains_key(word))
-        {
-            // Opcode, directive or macro call in column 1.
-            let l = lower(word);
-            h.col1 = if macros.contains_key(word) {
-                Some(206)
-            } else if is_mnemonic(&l) {
-                Some(203)
-            } else if word.starts_with('#')
-                || matches!(&*l, "list" | "errorlevel" | "processor" | "nolist")
-            {
-                None
-            } else {
-                Some(205)
-            };
-        } else {
-            h.label = Some((0, j));
-            i = j + colon as usize;
-        }
-    }
-    i = skip_ws(b, i);
-    let j = read_ident(b, i);
-    if j > i {
-        let word = &code[i..j];
-        if h.label.is_none() && b.get(j) == Some(&b':') && !is_keyword(word) {
-            h.label = Some((i, j));
-            let k = skip_ws(b, j + 1);
-            let l = read_ident(b, k);
-            if l > k {
-                h.op = Some((k, l));
-                h.rest = l;
-            } else {
-                h.rest = k;
-            }
-            return h;
-        }
-        // `name = expr` / `name += 1` indented: an assignment.
-        let k = skip_ws(b, j);
-        if h.label.is_none() && !is_keyword(word) && is_assign_at(&code[k..]) {
-            h.label = Some((i, j));
-            h.rest = k;
-            return h;
-        }
-        h.op = Some((i, j));
-        h.rest = j;
-    } else {
-        h.rest = i;
-    }
-    h
-}
-
-fn is_assign_at(s: &str) -> bool {
-    (s.starts_with('=') && !s.starts_with("=="))
-        || [
-            "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=", "<<=", ">>=", "++", "--",
-        ]
-        .iter()
-        .any(|p| s.starts_with(p))
-}
-
-/// Split operand text on top-level commas (outside quotes and parentheses),
-/// returning (offset, trimmed text).
-fn split_args(s: &str) -> Vec<(usize, String)> {
-    let b = s.as_bytes();
-    let mut out = Vec::new();
-    let mut depth = 0i32;
-    let mut start = 0;
-    let mut i = 0;
-    while i < b.len() {
-        match b[i] {
-            q @ (b'"' | b'\'') => {
-                i += 1;
-                while i < b.len() && b[i] != q {
-                    if b[i] == b'\\' {
-                        i += 1;
-                    }
-                    i += 1;
-                }
-            }
-            b'(' => depth += 1,
-            b')' => depth -= 1,
-            b',' if depth == 0 => {
-                out.push((start, s[start..i].to_string()));
-                start = i + 1;
-            }
-            _ => {}
-        }
-        i += 1;
-    }
-    out.push((start, s[start..].to_string()));
-    out.into_iter()
-        .map(|(o, t)| {
-            let lead = t.len() - t.trim_start().len();
-            (o + lead, t.trim().to_string())
-        })
-        .filter(|(_, t)| !t.is_empty())
-        .collect()
-}
-
-/// Callback of [`replace_idents`]: (identifier, text after it, end offset) →
-/// (replacement, offset where the unreplaced text resumes).
-type Replacer<'a> = dyn FnMut(&str, &str, usize) -> Option<(String, usize)> + 'a;
-
-/// Replace whole identifiers of `text` (outside quotes) via `f`.
-fn replace_idents(text: &str, f: &mut Replacer<'_>) -> Option<String> {
-    let b = text.as_bytes();
-    let mut out = String::new();
-    let mut changed = false;
-    let mut i = 0;
-    let mut last = 0;
-    while i < b.len() {
-        let c = b[i];
-        if c == b'"' || c == b'\'' {
-            // A prefixed literal H'..' is handled as quotes too: skip them.
-            let q = c;
-            i += 1;
-            while i < b.len() && b[i] != q {
-                if b[i] == b'\\' {
-                    i += 1;
-                }
-                i += 1;
-            }
-            i += 1;
-            continue;
-        }
-        if c.is_ascii_digit() {
-            while i < b.len() && b[i].is_ascii_alphanumeric() {
-                i += 1;
-            }
-            continue;
-        }
-        if ident_start(c) && c != b'.' {
-            let j = read_ident(b, i);
-            let word = &text[i..j];
-            if let Some((rep, consumed_to)) = f(word, &text[j..], j) {
-                out.push_str(&text[last..i]);
-                out.push_str(&rep);
-                last = consumed_to;
-                i = consumed_to;
-                changed = true;
-                continue;
-            }
-            i = j;
-            continue;
-        }
-        i += 1;
-    }
-    if !changed {
-        return None;
-    }
-    out.push_str(&text[last.min(text.len())..]);
-    Some(out)
-}
-
-/// Parse `(a, b)` after a function-like define name; returns args and the
-/// offset just past `)` relative to `after`.
-fn call_args(after: &str) -> Option<(Vec<String>, usize)> {
-    let t = after.trim_start();
-    let skip = after.len() - t.len();
-    if !t.starts_with('(') {
-        return None;
-    }
-    let b = t.as_bytes();
-    let mut depth = 0;
-    for (i, &c) in b.iter().enumerate() {
-        match c {
-            b'(' => depth += 1,
-            b')' => {
-                depth -= 1;
-                if depth == 0 {
-                    let inner = &t[1..i];
-                    let args = split_args(inner).into_iter().map(|(_, s)| s).collect();
-                    return Some((args, skip + i + 1));
-                }
-            }
-            _ => {}
-        }
-    }
-    None
-}
-
-fn file_dir(file: &str) -> PathBuf {
-    Path::new(file)
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default()
-}
-
-fn text_lines(file: &str, text: &str) -> Vec<Line> {
-    let f: Rc<str> = Rc::from(file);
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| Line {
-            file: f.clone(),
-            lineno: i + 1,
-            text: Rc::from(l.trim_end_matches('\r')),
-        })
-        .collect()
-}
-
-/// The operation of a line without define substitution (for conditionals
-/// and block capture), lower case.
-fn op_word(raw: &str) -> Option<Cow<'_, str>> {
-    let code = &raw[..comment_start(raw)];
-    let h = head_spans(code, &Map::default());
-    h.op.map(|(a, b)| lower(&code[a..b]))
 }
 
 impl<'o> Asm<'o> {
@@ -947,270 +480,14 @@ impl<'o> Asm<'o> {
 
     // ---------------------------------------------------------------- output
 
-    fn put_word(&mut self, word: u16, col: usize) -> Result<(), E> {
-        if self.reloc.is_some() {
-            return self.reloc_put_word(word, col);
-        }
-        let addr = self.pc;
-        self.pc += 1;
-        if let Some(l) = self.cur_list.as_mut() {
-            if l.addr.is_none() {
-                l.addr = Some(addr);
-            }
-            l.words.push(word);
-        }
-        if self.pass != 2 {
-            return Ok(());
-        }
-        if let (true, Some((file, lineno))) = (addr < 0x2000, &self.src) {
-            self.line_table.push((addr, file.clone(), *lineno));
-        }
-        if (0x2100..MEM_WORDS as u32).contains(&addr) {
-            return self.put_eeprom_word(addr, word, col);
-        }
-        let wrapped = addr >= ADDR_LIMIT;
-        if wrapped {
-            self.warn_here(Severity::Error, 117, col, "Address wrapped around 0.");
-        }
-        let far = addr as usize >= MEM_WORDS;
-        let taken = if wrapped {
-            false
-        } else if far {
-            self.far.contains_key(&addr)
-        } else {
-            self.mem[addr as usize].is_some()
-        };
-        if taken {
-            self.overwritten(addr, col);
-        }
-        // gpasm writes code and data at BADROM addresses too, with a warning
-        // (the ID locations and configuration word are exempt for
-        // __idlocs/__config).
-        if !self.config_write && (0x2000..0x2100).contains(&addr) {
-            self.warn_here(
-                Severity::Warning,
-                220,
-                col,
-                format!(
-                    "Address exceeds maximum range for this processor. \
-                     BADROM_START{{0x2000}} <= Address{{{addr:#x}}} <= BADROM_END{{0x20ff}}"
-                ),
-            );
-        } else if far {
-            self.warn_here(
-                Severity::Warning,
-                220,
-                col,
-                format!(
-                    "Address exceeds maximum range for this processor. \
-                     Address{{{addr:#x}}} > MAXROM{{0x21ff}}"
-                ),
-            );
-        }
-        if taken || wrapped {
-            return Ok(());
-        }
-        if far {
-            self.far.insert(addr, word);
-            return Ok(());
-        }
-        let slot = &mut self.mem[addr as usize];
-        *slot = Some(word);
-        Ok(())
-    }
-
-    /// `$`: the word address, but where `org` counts HEX bytes (org
-    /// 0x2100-0x21FF, HEX bytes 0x4200-0x42FF) gpasm's org-style address,
-    /// HEX byte − 0x2100 (`org 0x2100` + `de 1` makes `$` 0x2102; past
-    /// byte 0x42FF it is the word address again).
-    fn here(&self) -> i64 {
-        let byte = 2 * self.pc + u32::from(self.ee_odd);
-        if (EE_BYTE..EE_BYTE + 0x100).contains(&byte) {
-            i64::from(byte - 0x2100)
-        } else {
-            i64::from(self.pc)
-        }
-    }
-
-    /// Pass 2: a word at EEPROM word `addr`, at HEX byte `2 × addr` (one
-    /// more after an odd `org`, as gpasm places it). A word on a byte already
-    /// written is Error 118. The image's EEPROM bytes are the HEX's
-    /// even bytes (a programmer's view: byte n is the low byte of word
-    /// 0x2100 + n); see [`Asm::ee_words`] for the HEX.
-    fn put_eeprom_word(&mut self, addr: u32, word: u16, col: usize) -> Result<(), E> {
-        let byte = 2 * addr + u32::from(self.ee_odd);
-        let i = (byte - EE_BYTE) as usize;
-        if self.ee_taken[i] || self.ee_taken[i + 1] {
-            self.overwritten(addr, col);
-            return Ok(());
-        }
-        self.ee_taken[i] = true;
-        self.ee_taken[i + 1] = true;
-        self.ee_words.push((byte, word));
-        Ok(())
-    }
-
-    /// Error 118 at word `addr`, the first time only (as gpasm 1.4: later
-    /// overwrites are silent, though the source is rejected anyway).
-    fn overwritten(&mut self, addr: u32, col: usize) {
-        if !self.overwrite_reported {
-            self.overwrite_reported = true;
-            self.warn_here(
-                Severity::Error,
-                118,
-                col,
-                format!("Overwriting previous address contents: 0x{addr:04X}"),
-            );
-        }
-    }
-
-    fn put_insn(&mut self, insn: Insn, col: usize) -> Result<(), E> {
-        self.put_word(encode(insn), col)
-    }
-
     // ---------------------------------------------------------------- files
-
-    /// Find an include file: the including file's directory (first for
-    /// `"name"`, after the name as given for `<name>`), the `-I`
-    /// directories, the built-in `p16f877a.inc`, gputils' header
-    /// directory; then, as gpasm does, the lower-cased name in the `-I` and
-    /// header directories (the bool is true then: Warning 231).
-    fn load_file(
-        &mut self,
-        name: &str,
-        line: &Line,
-        col: usize,
-        angle: bool,
-    ) -> Result<(String, Rc<Vec<Line>>, bool), E> {
-        let dir = file_dir(&line.file);
-        let mut candidates: Vec<PathBuf> = Vec::new();
-        if !angle {
-            candidates.push(dir.join(name));
-        }
-        candidates.push(PathBuf::from(name));
-        if angle {
-            candidates.push(dir.join(name));
-        }
-        for d in &self.opts.include_dirs {
-            candidates.push(d.join(name));
-        }
-        if let Some(found) = self.find_file(&candidates) {
-            return Ok((found.0, found.1, false));
-        }
-        if let Some((part, text)) = crate::header::builtin_inc(name) {
-            let file = format!("p{}.inc", part.name()[3..].to_ascii_lowercase());
-            let key = format!("<built-in>/{file}");
-            let lines = match self.file_cache.get(&key) {
-                Some(lines) => lines.clone(),
-                None => {
-                    let lines = Rc::new(text_lines(&key, &text));
-                    self.file_cache.insert(key.clone(), lines.clone());
-                    lines
-                }
-            };
-            return Ok((key, lines, name != file));
-        }
-        let headers = if self.opts.no_system_headers {
-            Vec::new()
-        } else {
-            super::system_header_dirs()
-        };
-        let sys: Vec<PathBuf> = headers.iter().map(|d| d.join(name)).collect();
-        if let Some(found) = self.find_file(&sys) {
-            return Ok((found.0, found.1, false));
-        }
-        let lower = name.to_ascii_lowercase();
-        if lower != name {
-            let low: Vec<PathBuf> = self
-                .opts
-                .include_dirs
-                .iter()
-                .chain(headers.iter())
-                .map(|d| d.join(&lower))
-                .collect();
-            if let Some(found) = self.find_file(&low) {
-                return Ok((found.0, found.1, true));
-            }
-        }
-        err(
-            Some(105),
-            format!("Cannot open file. Include file \"{name}\" not found."),
-            col,
-        )
-    }
-
-    /// The first candidate that exists: the cache, the virtual files, the disk.
-    fn find_file(&mut self, candidates: &[PathBuf]) -> Option<(String, Rc<Vec<Line>>)> {
-        for c in candidates {
-            let key = c.to_string_lossy().into_owned();
-            if let Some(lines) = self.file_cache.get(&key) {
-                return Some((key, lines.clone()));
-            }
-            if let Some(text) = self.opts.files.get(&key) {
-                let lines = Rc::new(text_lines(&key, text));
-                self.file_cache.insert(key.clone(), lines.clone());
-                return Some((key, lines));
-            }
-        }
-        for c in candidates {
-            let key = c.to_string_lossy().into_owned();
-            if let Ok(bytes) = std::fs::read(c) {
-                let lines = Rc::new(text_lines(&key, &String::from_utf8_lossy(&bytes)));
-                self.file_cache.insert(key.clone(), lines.clone());
-                return Some((key, lines));
-            }
-        }
-        None
-    }
-
-    fn include(&mut self, name: &str, line: &Line, col: usize, angle: bool) -> Result<Flow, E> {
-        // gpasm reports the include's own diagnostics (105, 231) at the
-        // line after it.
-        let next = Line {
-            file: line.file.clone(),
-            lineno: line.lineno + 1,
-            text: line.text.clone(),
-        };
-        let (key, lines, lower) = match self.load_file(name, line, col, angle) {
-            Ok(f) => f,
-            Err(e) => {
-                self.error(&next, e);
-                return Ok(Flow::Next);
-            }
-        };
-        if lower {
-            self.diag(
-                Severity::Warning,
-                Some(231),
-                &next,
-                col,
-                "Found lower case match for include filename.",
-            );
-        }
-        // The #include line is listed first, then the file's lines.
-        self.end_list();
-        if self.include_stack.contains(&key) {
-            return err(Some(105), format!("Recursive include of \"{name}\""), col);
-        }
-        if self.include_stack.len() > 32 {
-            return err(Some(105), "Includes nested too deeply", col);
-        }
-        self.include_stack.push(key);
-        let flow = self.run_lines(&lines);
-        self.include_stack.pop();
-        Ok(if flow == Flow::End {
-            Flow::End
-        } else {
-            Flow::Next
-        })
-    }
 
     // ---------------------------------------------------------------- the line loop
 
     /// Run a block of lines (a file, a macro expansion or a loop body);
     /// conditionals must balance within it.
     fn run_lines(&mut self, lines: &[Line]) -> Flow {
-        let mut conds: Vec<Cond> = Vec::new();
+        let mut conds = Conds::default();
         let mut i = 0;
         while i < lines.len() {
             let line = &lines[i];
@@ -1218,13 +495,12 @@ impl<'o> Asm<'o> {
             if self.over_budget(line) {
                 return Flow::End;
             }
-            let active = conds.last().map(|c| c.active).unwrap_or(true);
-            let op = op_word(&line.text);
             // Conditionals are tracked even in inactive regions.
-            if self.conditional(op.as_deref(), line, &mut conds, active) {
+            if let Some(c) = line_directive(&line.text).and_then(Directive::cond) {
+                self.conditional(c, line, &mut conds);
                 continue;
             }
-            if !active {
+            if !conds.active() {
                 continue;
             }
             // Block capture: macro and while bodies.
@@ -1263,17 +539,7 @@ impl<'o> Asm<'o> {
                 Err(e) => self.error(line, e),
             }
         }
-        if let Some(c) = conds.last() {
-            let l = c.line.clone();
-            self.error(
-                &l,
-                E {
-                    code: Some(212),
-                    msg: "Unterminated if (expected endif)".into(),
-                    col: 0,
-                },
-            );
-        }
+        self.unterminated_if(&conds);
         Flow::Next
     }
 
@@ -1302,236 +568,6 @@ impl<'o> Asm<'o> {
         false
     }
 
-    /// The conditionals (`if`, `ifdef`, `ifndef`, `elif`, `else`, `endif`,
-    /// also with `#`), tracked even in inactive regions: `true` when `op`
-    /// (lower case) was one of them.
-    fn conditional(
-        &mut self,
-        op: Option<&str>,
-        line: &Line,
-        conds: &mut Vec<Cond>,
-        active: bool,
-    ) -> bool {
-        match op {
-            Some("if" | "#if" | "ifdef" | "#ifdef" | "ifndef" | "#ifndef") => {
-                let value = if active {
-                    self.begin_list(line);
-                    let r = self.cond_value(line, op.unwrap_or(""));
-                    self.end_list();
-                    match r {
-                        Ok(v) => v,
-                        Err(e) => {
-                            self.error(line, e);
-                            false
-                        }
-                    }
-                } else {
-                    false
-                };
-                conds.push(Cond {
-                    active: active && value,
-                    taken: value,
-                    parent: active,
-                    line: line.clone(),
-                });
-                return true;
-            }
-            Some("elif" | "#elif") => {
-                let Some(c) = conds.last_mut() else {
-                    self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "elif without if".into(),
-                            col: 0,
-                        },
-                    );
-                    return true;
-                };
-                let (parent, taken) = (c.parent, c.taken);
-                let v = if parent && !taken {
-                    match self.cond_value(line, "if") {
-                        Ok(v) => v,
-                        Err(e) => {
-                            self.error(line, e);
-                            false
-                        }
-                    }
-                } else {
-                    false
-                };
-                if let Some(c) = conds.last_mut() {
-                    c.active = parent && !taken && v;
-                    c.taken |= v;
-                }
-                return true;
-            }
-            Some("else" | "#else") => {
-                match conds.last_mut() {
-                    Some(c) => {
-                        c.active = c.parent && !c.taken;
-                        c.taken = true;
-                    }
-                    None => self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "else without if".into(),
-                            col: 0,
-                        },
-                    ),
-                }
-                return true;
-            }
-            Some("endif" | "#endif") => {
-                if conds.pop().is_none() {
-                    self.error(
-                        line,
-                        E {
-                            code: Some(129),
-                            msg: "endif without if".into(),
-                            col: 0,
-                        },
-                    );
-                }
-                return true;
-            }
-            _ => {}
-        }
-        false
-    }
-
-    /// `NAME macro params`: capture the body up to `endm` (`lines[*i]` on,
-    /// advancing `*i`). `Some(Flow::End)` when there is no `endm`.
-    fn capture_macro(
-        &mut self,
-        lines: &[Line],
-        i: &mut usize,
-        line: &Line,
-        code: &str,
-        head: &Head,
-    ) -> Option<Flow> {
-        let Some((name, _)) = head.label.clone() else {
-            self.error(
-                line,
-                E {
-                    code: Some(129),
-                    msg: "macro needs a name".into(),
-                    col: 0,
-                },
-            );
-            return None;
-        };
-        let params: Vec<String> = split_args(&code[head.rest..])
-            .into_iter()
-            .map(|(_, s)| s)
-            .collect();
-        let mut body = Vec::new();
-        let mut closed = false;
-        while *i < lines.len() {
-            let l = &lines[*i];
-            *i += 1;
-            if op_word(&l.text).as_deref() == Some("endm") {
-                closed = true;
-                break;
-            }
-            body.push(l.clone());
-        }
-        if !closed {
-            self.error(
-                line,
-                E {
-                    code: Some(125),
-                    msg: format!("Unterminated macro \"{name}\" (missing endm)"),
-                    col: 0,
-                },
-            );
-            return Some(Flow::End);
-        }
-        self.begin_list(line);
-        self.end_list();
-        self.macros.insert(name, Rc::new(Macro { params, body }));
-        None
-    }
-
-    /// `while cond` … `endw`: capture the body (`lines[*i]` on, advancing
-    /// `*i`, nested loops included) and run it while `cond` is non-zero, at
-    /// most [`WHILE_LIMIT`] times. `Some(flow)` when the body ends the pass
-    /// or the block (`end`, `exitm`, no `endw`).
-    fn run_while(
-        &mut self,
-        lines: &[Line],
-        i: &mut usize,
-        line: &Line,
-        code: &str,
-        head: &Head,
-    ) -> Option<Flow> {
-        let cond_text = code[head.rest..].to_string();
-        let cond_col = head.rest;
-        let mut body = Vec::new();
-        let mut depth = 0;
-        let mut closed = false;
-        let mut endw = line.clone();
-        while *i < lines.len() {
-            let l = &lines[*i];
-            *i += 1;
-            match op_word(&l.text).as_deref() {
-                Some("while") => depth += 1,
-                Some("endw") if depth == 0 => {
-                    closed = true;
-                    endw = l.clone();
-                    break;
-                }
-                Some("endw") => depth -= 1,
-                _ => {}
-            }
-            body.push(l.clone());
-        }
-        if !closed {
-            self.error(
-                line,
-                E {
-                    code: Some(125),
-                    msg: "Unterminated while (missing endw)".into(),
-                    col: 0,
-                },
-            );
-            return Some(Flow::End);
-        }
-        let mut n = 0;
-        loop {
-            let subst = self.substitute(&cond_text);
-            let v = match self.eval_str(&subst, cond_col) {
-                Ok(v) => v,
-                Err(e) => {
-                    self.error(line, e);
-                    break;
-                }
-            };
-            if v == 0 {
-                break;
-            }
-            n += 1;
-            if n > WHILE_LIMIT {
-                // gpasm reports it at the endw.
-                self.error(
-                    &endw,
-                    E {
-                        code: Some(140),
-                        msg: format!("WHILE must terminate within {WHILE_LIMIT} iterations."),
-                        col: 0,
-                    },
-                );
-                break;
-            }
-            match self.run_lines(&body) {
-                Flow::Next => {}
-                f => return Some(f),
-            }
-        }
-        None
-    }
-
     fn begin_list(&mut self, line: &Line) {
         if self.pass == 2 && self.list_on {
             self.cur_list = Some(ListLine {
@@ -1552,493 +588,135 @@ impl<'o> Asm<'o> {
         }
     }
 
-    fn cond_value(&mut self, line: &Line, op: &str) -> Result<bool, E> {
-        let code = &line.text[..comment_start(&line.text)];
-        let head = split_head(code, &Map::default());
-        let rest = &code[head.rest..];
-        let op = op.trim_start_matches('#');
-        if op == "ifdef" || op == "ifndef" {
-            let name = rest.trim();
-            let defined = self.defines.contains_key(name) || self.syms.contains_key(name);
-            return Ok(if op == "ifdef" { defined } else { !defined });
-        }
-        let s = self.substitute(rest);
-        Ok(self.eval_str(&s, head.rest)? != 0)
-    }
-
-    /// Apply `#define` substitution (repeatedly, for nested defines).
-    /// Borrowed when nothing was replaced (most lines).
-    fn substitute<'t>(&self, text: &'t str) -> Cow<'t, str> {
-        if self.defines.is_empty() {
-            return Cow::Borrowed(text);
-        }
-        let mut cur = Cow::Borrowed(text);
-        for _ in 0..16 {
-            let defs = &self.defines;
-            let r = replace_idents(&cur, &mut |word, after, end| {
-                let d = defs.get(word)?;
-                match &d.params {
-                    None => Some((d.body.clone(), end)),
-                    Some(params) => {
-                        // gpasm also takes `NAME a, b` (no parentheses): the
-                        // rest of the line is the argument list.
-                        let (args, used) = call_args(after).unwrap_or_else(|| {
-                            let args = split_args(after).into_iter().map(|(_, s)| s).collect();
-                            (args, after.len())
-                        });
-                        let body = replace_idents(&d.body, &mut |w, _, e| {
-                            params
-                                .iter()
-                                .position(|p| p == w)
-                                .map(|k| (args.get(k).cloned().unwrap_or_default(), e))
-                        })
-                        .unwrap_or_else(|| d.body.clone());
-                        Some((body, end + used))
-                    }
-                }
-            });
-            match r {
-                Some(n) => cur = Cow::Owned(n),
-                None => break,
-            }
-        }
-        cur
-    }
-
-    /// One active line that is not a conditional or block start.
+    /// One active line that is not a conditional or block start: `#define`
+    /// substitution and `#v()`, then an assignment or a label alone, a
+    /// macro call, a directive ([`Asm::directive`]) or an instruction.
     fn line(&mut self, line: &Line, raw_code: &str, raw_head: Head) -> Result<Flow, E> {
         self.src = Some((line.file.clone(), line.lineno));
         if self.in_cblock {
-            let op = raw_head.op.as_ref().map(|(o, _)| lower(o));
-            if op.as_deref() == Some("endc") {
-                self.in_cblock = false;
-                return Ok(Flow::Next);
-            }
-            let mut text = self.substitute(raw_code).into_owned();
-            if text.contains("#v(") || text.contains("#V(") {
-                text = self.expand_hash_v(&text)?;
-            }
-            return self.cblock_line(&text).map(|_| Flow::Next);
+            return self.cblock_body(raw_code, &raw_head).map(|_| Flow::Next);
         }
-        let rawop = raw_head.op.as_ref().map(|(o, _)| lower(o));
-        let no_subst = matches!(rawop.as_deref(), Some("#define" | "#undefine" | "#undef"));
-        let (mut code, mut head);
-        if no_subst || self.defines.is_empty() {
-            code = Cow::Borrowed(raw_code);
-            head = raw_head;
+        let (code, head) = self.expanded(raw_code, raw_head)?;
+        let rest_raw = &code[head.rest..];
+        let rest = rest_raw.trim_start();
+        let rest_col = head.rest + (rest_raw.len() - rest.len());
+        let Some((op, opcol)) = head.op.clone() else {
+            return self.no_operation(&head, rest, rest_col).map(|_| Flow::Next);
+        };
+        self.column1(&head, &op, rest, rest_col, line)?;
+        let s = Stmt {
+            label: head.label.clone(),
+            op: &op,
+            opcol,
+            rest,
+            rest_col,
+            line,
+        };
+        if let Some(m) = self.macros.get(&op).cloned() {
+            self.place_label(&s)?;
+            return self.expand_macro(&m, rest, opcol);
+        }
+        match keyword(&op) {
+            Some(Keyword::Directive(d) | Keyword::ObjectDirective(d)) => self.directive(d, &s),
+            Some(Keyword::Special(_)) => {
+                self.place_label(&s)?;
+                if let Some(r) = self.special(&lower(&op), rest, rest_col, opcol, line) {
+                    r?;
+                }
+                Ok(Flow::Next)
+            }
+            Some(Keyword::Mnemonic(_)) => {
+                self.place_label(&s)?;
+                let toks = self.lex(rest, rest_col)?;
+                self.instruction(&lower(&op), &toks, opcol, rest_col + rest.len(), line)?;
+                Ok(Flow::Next)
+            }
+            None => err(Some(181), format!("Unknown opcode: \"{op}\""), opcol),
+        }
+    }
+
+    /// The line after `#define` substitution (except of a `#define` or
+    /// `#undefine` line) and `#v()`, and its head.
+    fn expanded<'c>(
+        &mut self,
+        raw_code: &'c str,
+        raw_head: Head,
+    ) -> Result<(Cow<'c, str>, Head), E> {
+        let raw_directive = raw_head.op.as_ref().and_then(|(o, _)| Directive::parse(o));
+        let no_subst = matches!(raw_directive, Some(Directive::Define | Directive::Undefine));
+        let (mut code, mut head) = if no_subst || self.defines.is_empty() {
+            (Cow::Borrowed(raw_code), raw_head)
         } else {
-            code = self.substitute(raw_code);
+            let code = self.substitute(raw_code);
             // Unchanged text has the head run_lines found.
-            head = match code {
+            let head = match code {
                 Cow::Borrowed(_) => raw_head,
                 Cow::Owned(_) => split_head(&code, &self.macros),
             };
-        }
+            (code, head)
+        };
         if code.contains("#v(") || code.contains("#V(") {
             code = Cow::Owned(self.expand_hash_v(&code)?);
             head = split_head(&code, &self.macros);
         }
-        let rest_raw = &code[head.rest..];
-        let rest = rest_raw.trim_start();
-        let rest_col = head.rest + (rest_raw.len() - rest.len());
+        Ok((code, head))
+    }
 
-        // Assignments: `name = expr`, `name += expr`, `name++`.
-        if let (Some((name, lcol)), None) = (&head.label, &head.op) {
+    /// A line without an operation: an assignment (`name = expr`,
+    /// `name += expr`, `name++`), a label alone, or nothing.
+    fn no_operation(&mut self, head: &Head, rest: &str, rest_col: usize) -> Result<(), E> {
+        if let Some((name, lcol)) = &head.label {
             let t = rest.trim_start();
             let off = rest_col + (rest.len() - t.len());
             if is_assign_at(t) {
-                return self.assign(name, t, off, *lcol).map(|_| Flow::Next);
+                return self.assign(name, t, off, *lcol);
             }
+            self.label_here(name, *lcol)?;
         }
-
-        let Some((op, opcol)) = head.op.clone() else {
-            if let Some((name, col)) = &head.label {
-                self.label_here(name, *col)?;
-            }
-            if !rest.trim().is_empty() {
-                return err(
-                    Some(1102),
-                    "Parser error: syntax error",
-                    rest_col + rest.len() - rest.trim_start().len(),
-                );
-            }
-            return Ok(Flow::Next);
-        };
-        let opl = lower(&op);
-        let label = head.label.clone();
-        if let Some(code) = head.col1 {
-            let what = match code {
-                203 => "opcode",
-                205 => "directive",
-                _ => "call to macro",
-            };
-            self.diag(
-                Severity::Warning,
-                Some(code),
-                line,
-                0,
-                format!("Found {what} in column 1: \"{op}\""),
+        if !rest.trim().is_empty() {
+            return err(
+                Some(1102),
+                "Parser error: syntax error",
+                rest_col + rest.len() - rest.trim_start().len(),
             );
         }
+        Ok(())
+    }
 
-        if head.col1 == Some(203)
+    /// gpasm's column-1 diagnostics: Warning 203/205/206 for an opcode,
+    /// directive or macro call there, and Error 1102 for an opcode in
+    /// column 1 followed by a directive.
+    fn column1(
+        &mut self,
+        head: &Head,
+        op: &str,
+        rest: &str,
+        rest_col: usize,
+        line: &Line,
+    ) -> Result<(), E> {
+        let Some(code) = head.col1 else {
+            return Ok(());
+        };
+        let what = match code {
+            203 => "opcode",
+            205 => "directive",
+            _ => "call to macro",
+        };
+        self.diag(
+            Severity::Warning,
+            Some(code),
+            line,
+            0,
+            format!("Found {what} in column 1: \"{op}\""),
+        );
+        if code == 203
             && split_head(rest, &Map::default())
                 .op
-                .is_some_and(|(o, _)| is_directive(&lower(&o)))
+                .is_some_and(|(o, _)| is_directive(&o))
         {
             return err(Some(1102), "Parser error: syntax error", rest_col);
         }
-
-        // Macro call.
-        if let Some(m) = self.macros.get(&op).cloned() {
-            if let Some((name, col)) = &label {
-                self.label_here(name, *col)?;
-            }
-            return self.expand_macro(&m, rest, opcol);
-        }
-
-        match &*opl {
-            "equ" => {
-                let (name, col) = label.ok_or(E {
-                    code: Some(129),
-                    msg: "equ needs a label".into(),
-                    col: opcol,
-                })?;
-                let v = self.eval_str(rest, rest_col)?;
-                if let Some(l) = self.cur_list.as_mut() {
-                    l.value = Some(v);
-                }
-                self.define_sym(&name, v, SymClass::Equ, col)?;
-            }
-            "set" => {
-                let (name, col) = label.ok_or(E {
-                    code: Some(129),
-                    msg: "set needs a label".into(),
-                    col: opcol,
-                })?;
-                let v = self.eval_str(rest, rest_col)?;
-                if let Some(l) = self.cur_list.as_mut() {
-                    l.value = Some(v);
-                }
-                self.define_sym(&name, v, SymClass::Var, col)?;
-            }
-            "variable" | "constant" => {
-                let class = if &*opl == "variable" {
-                    SymClass::Var
-                } else {
-                    SymClass::Equ
-                };
-                for (off, arg) in split_args(rest) {
-                    let col = rest_col + off;
-                    let (name, value) = match arg.find('=') {
-                        Some(eq) => (
-                            arg[..eq].trim().to_string(),
-                            Some(self.eval_str(&arg[eq + 1..], col + eq + 1)?),
-                        ),
-                        None => (arg.clone(), None),
-                    };
-                    if value.is_none() && class == SymClass::Equ {
-                        return err(Some(129), "constant needs a value", col);
-                    }
-                    self.define_sym(&name, value.unwrap_or(0), class, col)?;
-                }
-            }
-            "cblock" => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if !rest.trim().is_empty() {
-                    self.cblock = Some(self.eval_str(rest, rest_col)?);
-                }
-                if self.cblock.is_none() {
-                    return err(Some(128), "cblock needs a start address", rest_col);
-                }
-                self.in_cblock = true;
-            }
-            "endc" => return err(Some(129), "endc without cblock", opcol),
-            "org" if self.reloc.is_some() => {
-                return err(
-                    Some(1102),
-                    "org in relocatable mode: use an absolute section (name code ADDR)",
-                    opcol,
-                )
-            }
-            "org" => self.org_directive(&label, rest, rest_col)?,
-            "#define" => self.hash_define(rest, rest_col)?,
-            "#undefine" | "#undef" => {
-                self.defines.remove(rest.trim());
-            }
-            "#include" | "include" => {
-                let t = rest.trim();
-                let (name, angle) =
-                    if let Some(n) = t.strip_prefix('<').and_then(|s| s.strip_suffix('>')) {
-                        (n, true)
-                    } else if let Some(n) = t.strip_prefix('"').and_then(|s| s.strip_suffix('"')) {
-                        (n, false)
-                    } else {
-                        (t, false)
-                    };
-                let col = rest_col + rest.len() - rest.trim_start().len();
-                self.depth += 1;
-                let r = self.include(name, line, col, angle);
-                self.depth -= 1;
-                return r;
-            }
-            "list" => {
-                self.list_on = true;
-                self.list_options(rest, rest_col, line)?;
-            }
-            "processor" => self.processor(rest, rest_col, line)?,
-            "radix" => self.radix_directive(rest, rest_col, line)?,
-            "errorlevel" => self.errorlevel(rest, rest_col, line)?,
-            "messg" => {
-                let text = self.string_arg(rest, rest_col)?;
-                if self.pass == 2 {
-                    self.messages.push(text.clone());
-                }
-                self.diag(
-                    Severity::Message,
-                    Some(301),
-                    line,
-                    opcol,
-                    format!("MESSAGE: \"{text}\""),
-                );
-            }
-            "error" => {
-                let text = self.string_arg(rest, rest_col)?;
-                return err(Some(101), format!("ERROR: ({text})"), opcol);
-            }
-            "local" => {}
-            "exitm" => return Ok(Flow::Exitm),
-            "end" => return Ok(Flow::End),
-            "pageselw" => self.pageselw(&label, rest, rest_col, opcol)?,
-            "banksel" | "bankisel" | "pagesel" => {
-                self.select_directive(&opl, &label, rest, rest_col, opcol)?
-            }
-            "__config" | "__fuses" => self.config(rest, rest_col, opcol, line)?,
-            "__idlocs" => self.idlocs(rest, rest_col, opcol, line)?,
-            "__maxram" => self.maxram_directive(rest, rest_col)?,
-            "__badram" => self.badram_directive(rest, rest_col, line)?,
-            "title" | "subtitle" | "stitle" | "page" | "space" | "expand" | "noexpand" => {}
-            "nolist" => self.list_on = false,
-            ".assert" | ".sim" => {
-                let text = self.string_arg(rest, rest_col)?;
-                if self.pass == 2 {
-                    self.asserts.push(SimDirective {
-                        kind: if &*opl == ".assert" {
-                            SimKind::Assert
-                        } else {
-                            SimKind::Sim
-                        },
-                        address: self.pc,
-                        text,
-                        file: line.file.to_string(),
-                        line: line.lineno,
-                    });
-                }
-            }
-            "res" => self.res_directive(&label, rest, rest_col, opcol)?,
-            "dw" | "data" | "db" | "da" | "dt" | "de" | "fill" => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if !self.reloc_data(&opl, rest, rest_col)? {
-                    self.data(&opl, rest, rest_col, line)?;
-                }
-            }
-            "code" | "udata" | "udata_shr" | "udata_ovr" | "idata" | "extern" | "global"
-                if self.reloc.is_some() =>
-            {
-                return self.reloc_directive(&opl, label, rest, rest_col, line);
-            }
-            _ if is_special(&opl) => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                if let Some(r) = self.special(&opl, rest, rest_col, opcol, line) {
-                    r?;
-                }
-            }
-            _ if is_base_mnemonic(&opl) => {
-                if let Some((name, col)) = &label {
-                    self.label_here(name, *col)?;
-                }
-                let toks = self.lex(rest, rest_col)?;
-                self.instruction(&opl, &toks, opcol, rest_col + rest.len(), line)?;
-            }
-            // gpasm's object-only directives in absolute mode (the 18F
-            // access-bank ones too) and its 16-bit-only `code_pack`.
-            "code" | "udata" | "udata_shr" | "udata_ovr" | "idata" | "extern" | "global"
-            | "udata_acs" | "idata_acs" | "access_ovr"
-                if self.reloc.is_none() =>
-            {
-                return err(
-                    Some(149),
-                    format!("Directive only allowed when generating an object file: \"{op}\""),
-                    opcol,
-                )
-            }
-            "code_pack" => {
-                return err(
-                    Some(181),
-                    "code_pack is only supported on 16bit cores.",
-                    opcol,
-                )
-            }
-            _ => return err(Some(181), format!("Unknown opcode: \"{op}\""), opcol),
-        }
-        Ok(Flow::Next)
-    }
-
-    /// "org": set the address (in the EEPROM region, gpasm's HEX-byte
-    /// addressing: see [`Asm::put_eeprom_word`]), then the label.
-    fn org_directive(
-        &mut self,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-    ) -> Result<(), E> {
-        let v = self.eval_str(rest, rest_col)?;
-        if !(0..=u32::MAX as i64).contains(&v) {
-            return err(
-                Some(220),
-                format!("Address exceeds maximum range for this processor: org 0x{v:X}"),
-                rest_col,
-            );
-        }
-        if (0x2100..0x2200).contains(&v) {
-            // gpasm addresses the EEPROM region in HEX bytes: each
-            // EEPROM byte takes two, so org 0x2100 + 2n is byte n.
-            // gpasm 1.4 does so only below org 0x2200 (bytes 0-127):
-            // org 0x2200 is the word 0x2200 (BADROM, Warning 220).
-            // An odd org is an odd HEX byte address: the words go
-            // one byte up (see put_eeprom_word).
-            self.pc = 0x2100 + (v as u32 - 0x2100) / 2;
-            self.ee_odd = v % 2 != 0;
-        } else {
-            self.pc = v as u32;
-            self.ee_odd = false;
-        }
-        if let Some(l) = self.cur_list.as_mut() {
-            l.addr = Some(v as u32);
-        }
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
         Ok(())
-    }
-
-    /// `pageselw k`: `movlw` of the page number, `movwf PCLATH`.
-    fn pageselw(
-        &mut self,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        opcol: usize,
-    ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        let v = self.eval_str(rest, rest_col)?;
-        // gpasm 1.4 loads the page number (not the PCLATH bits).
-        self.put_insn(
-            Insn::Movlw {
-                k: ((v >> 11) & 3) as u8,
-            },
-            opcol,
-        )?;
-        self.put_insn(Insn::Movwf { f: 0x0A }, opcol)?;
-        Ok(())
-    }
-
-    /// `banksel`, `bankisel`, `pagesel`: the `bcf`/`bsf` pairs of the bank or
-    /// page bits (relocatable operands through `reloc_select`).
-    fn select_directive(
-        &mut self,
-        opl: &str,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        opcol: usize,
-    ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        if self.reloc_select(opl, rest, rest_col, opcol)? {
-            return Ok(());
-        }
-        let v = self.eval_str(rest, rest_col)?;
-        match opl {
-            "banksel" => {
-                let bank = (v >> 7) & 3;
-                self.bit_op(bank & 1 != 0, 3, 5, opcol)?;
-                self.bit_op(bank & 2 != 0, 3, 6, opcol)?;
-            }
-            "bankisel" => self.bit_op((v >> 8) & 1 != 0, 3, 7, opcol)?,
-            _ => {
-                let page = (v >> 11) & 3;
-                self.bit_op(page & 1 != 0, 0x0A, 3, opcol)?;
-                self.bit_op(page & 2 != 0, 0x0A, 4, opcol)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// `res n`: n erased words (0x3FFF), as gpasm writes them in absolute
-    /// mode.
-    fn res_directive(
-        &mut self,
-        label: &Option<(String, usize)>,
-        rest: &str,
-        rest_col: usize,
-        opcol: usize,
-    ) -> Result<(), E> {
-        if let Some((name, col)) = label {
-            self.label_here(name, *col)?;
-        }
-        let n = self.eval_str(rest, rest_col)?;
-        if !(0..=0x2200).contains(&n) {
-            return err(Some(126), format!("res count {n} out of range"), rest_col);
-        }
-        if self.reloc_res(n) {
-            return Ok(());
-        }
-        // gpasm (absolute mode) writes erased words for `res`.
-        for _ in 0..n {
-            self.put_word(0x3FFF, opcol)?;
-        }
-        Ok(())
-    }
-    /// Replace every `#v(expr)` by the decimal value of `expr` (gpasm's way
-    /// of building names such as `lab#v(i)` in loops).
-    fn expand_hash_v(&mut self, code: &str) -> Result<String, E> {
-        let mut out = String::new();
-        let mut rest = code;
-        let mut base = 0;
-        while let Some(k) = rest.find("#v(").or_else(|| rest.find("#V(")) {
-            out.push_str(&rest[..k]);
-            let inner_start = k + 3;
-            let b = rest.as_bytes();
-            let mut depth = 1;
-            let mut j = inner_start;
-            while j < b.len() && depth > 0 {
-                match b[j] {
-                    b'(' => depth += 1,
-                    b')' => depth -= 1,
-                    _ => {}
-                }
-                j += 1;
-            }
-            if depth != 0 {
-                return err(Some(1102), "missing ')' after #v(", base + k);
-            }
-            let v = self.eval_str(&rest[inner_start..j - 1], base + inner_start)?;
-            out.push_str(&v.to_string());
-            base += j;
-            rest = &rest[j..];
-        }
-        out.push_str(rest);
-        Ok(out)
     }
 
     fn label_here(&mut self, name: &str, col: usize) -> Result<(), E> {
@@ -2049,642 +727,6 @@ impl<'o> Asm<'o> {
         }
         let value = self.reloc_label(name, col)?.unwrap_or(self.pc as i64);
         self.define_sym(name, value, SymClass::Label, col)
-    }
-
-    fn string_arg(&mut self, rest: &str, col: usize) -> Result<String, E> {
-        let toks = self.lex(rest, col)?;
-        let mut s = String::new();
-        for t in &toks {
-            match &t.kind {
-                TokKind::Str(b) => s.push_str(&String::from_utf8_lossy(b)),
-                TokKind::Op(",") => {}
-                _ => return Ok(rest.trim().trim_matches('"').to_string()),
-            }
-        }
-        Ok(s)
-    }
-
-    fn assign(&mut self, name: &str, t: &str, off: usize, lcol: usize) -> Result<(), E> {
-        let old = self.syms.get(name).map(|s| s.value);
-        let get_old = |me: &Self| -> Result<i64, E> {
-            old.ok_or_else(|| E {
-                code: Some(113),
-                msg: format!("Symbol not previously defined: \"{name}\""),
-                col: lcol,
-            })
-            .or_else(|e| if me.pass == 1 { Ok(0) } else { Err(e) })
-        };
-        let v = if t.starts_with("++") {
-            get_old(self)? + 1
-        } else if t.starts_with("--") {
-            get_old(self)? - 1
-        } else {
-            let ops = [
-                "<<=", ">>=", "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=", "=",
-            ];
-            let op = ops
-                .iter()
-                .find(|o| t.starts_with(**o))
-                .copied()
-                .unwrap_or("=");
-            let rhs = self.eval_str(&t[op.len()..], off + op.len())?;
-            if op == "=" {
-                rhs
-            } else {
-                let a = get_old(self)?;
-                match op {
-                    "<<=" => expr::shl(a, rhs),
-                    ">>=" => expr::shr(a, rhs),
-                    "+=" => a + rhs,
-                    "-=" => a - rhs,
-                    "*=" => a * rhs,
-                    "/=" | "%=" if rhs == 0 => return err(Some(1105), "Divide by zero", off),
-                    "/=" => a / rhs,
-                    "%=" => a % rhs,
-                    "&=" => a & rhs,
-                    "|=" => a | rhs,
-                    _ => a ^ rhs,
-                }
-            }
-        };
-        if let Some(l) = self.cur_list.as_mut() {
-            l.value = Some(v);
-        }
-        self.define_sym(name, v as i32 as i64, SymClass::Var, lcol)
-    }
-
-    fn hash_define(&mut self, rest: &str, col: usize) -> Result<(), E> {
-        let t = rest.trim_start();
-        let b = t.as_bytes();
-        let n = read_ident(b, 0);
-        if n == 0 {
-            return err(Some(124), "#define needs a name", col);
-        }
-        let name = t[..n].to_string();
-        let (params, body) = if b.get(n) == Some(&b'(') {
-            let close = t[n..].find(')').ok_or(E {
-                code: Some(1102),
-                msg: "missing ')' in #define".into(),
-                col,
-            })?;
-            let ps = t[n + 1..n + close]
-                .split(',')
-                .map(|s| s.trim().to_string())
-                .filter(|s| !s.is_empty())
-                .collect();
-            (Some(ps), t[n + close + 1..].trim().to_string())
-        } else {
-            (None, t[n..].trim().to_string())
-        };
-        self.defines.insert(name, Define { params, body });
-        Ok(())
-    }
-
-    fn cblock_line(&mut self, text: &str) -> Result<(), E> {
-        for (off, item) in split_args(text) {
-            let (name, count) = match item.split_once(':') {
-                // gpasm 1.4: `name:` needs a size.
-                Some((_, c)) if c.trim().is_empty() => {
-                    return err(Some(1102), "Parser error: syntax error", off + item.len())
-                }
-                Some((n, c)) => (n.trim().to_string(), self.eval_str(c, off + n.len() + 1)?),
-                None => (item.clone(), 1),
-            };
-            if name.is_empty() || read_ident(name.as_bytes(), 0) != name.len() {
-                return err(Some(1102), format!("bad cblock item \"{item}\""), off);
-            }
-            if !(0..=0x200).contains(&count) {
-                return err(
-                    Some(126),
-                    format!("cblock size {count} out of range (0..512)"),
-                    off,
-                );
-            }
-            let addr = self.cblock.unwrap_or(0);
-            self.define_sym(&name, addr, SymClass::Cblock, off)?;
-            if self.pass == 2 && count > 0 {
-                self.ram.push((addr as u32, count as u32));
-            }
-            self.cblock = Some(addr + count);
-        }
-        Ok(())
-    }
-
-    fn bit_op(&mut self, set: bool, f: u8, b: u8, col: usize) -> Result<(), E> {
-        let insn = if set {
-            Insn::Bsf { f, b }
-        } else {
-            Insn::Bcf { f, b }
-        };
-        self.put_insn(insn, col)
-    }
-
-    fn expand_macro(&mut self, m: &Macro, rest: &str, col: usize) -> Result<Flow, E> {
-        if self.depth > NEST_LIMIT {
-            return err(
-                Some(1102),
-                "Macro expansion nested too deeply (recursive macro?)",
-                col,
-            );
-        }
-        let args: Vec<String> = split_args(rest).into_iter().map(|(_, s)| s).collect();
-        if args.len() > m.params.len() {
-            return err(
-                Some(129),
-                format!(
-                    "Too many macro arguments ({} > {})",
-                    args.len(),
-                    m.params.len()
-                ),
-                col,
-            );
-        }
-        self.local_counter += 1;
-        let n = self.local_counter;
-        let mut locals: Vec<String> = Vec::new();
-        for l in &m.body {
-            let code = &l.text[..comment_start(&l.text)];
-            let h = split_head(code, &Map::default());
-            if h.op
-                .as_ref()
-                .is_some_and(|(o, _)| o.eq_ignore_ascii_case("local"))
-            {
-                locals.extend(split_args(&code[h.rest..]).into_iter().map(|(_, s)| s));
-            }
-        }
-        for w in &locals {
-            self.locals.insert(format!("_{w}_L{n}"), w.clone());
-        }
-        let body: Vec<Line> = m
-            .body
-            .iter()
-            .map(|l| {
-                let code = &l.text[..comment_start(&l.text)];
-                let t = replace_idents(code, &mut |w, _, e| {
-                    if let Some(k) = m.params.iter().position(|p| p == w) {
-                        return Some((args.get(k).cloned().unwrap_or_default(), e));
-                    }
-                    if locals.iter().any(|x| x == w) {
-                        return Some((format!("_{w}_L{n}"), e));
-                    }
-                    None
-                })
-                .unwrap_or_else(|| code.to_string());
-                Line {
-                    file: l.file.clone(),
-                    lineno: l.lineno,
-                    text: Rc::from(t),
-                }
-            })
-            .collect();
-        // Keep the listing entry for the call; expansions are not listed.
-        // The call line is listed first, then the expanded lines.
-        self.end_list();
-        self.depth += 1;
-        let flow = self.run_lines(&body);
-        self.depth -= 1;
-        self.cur_list = None;
-        Ok(if flow == Flow::End {
-            Flow::End
-        } else {
-            Flow::Next
-        })
-    }
-
-    /// Values of a data directive's operands: strings as bytes, expressions as one value.
-    fn data_items(&mut self, rest: &str, col: usize) -> Result<Vec<Result<i64, Vec<u8>>>, E> {
-        let mut out = Vec::new();
-        for (off, arg) in split_args(rest) {
-            let toks = self.lex(&arg, col + off)?;
-            if let [Tok {
-                kind: TokKind::Str(s),
-                ..
-            }] = toks.as_slice()
-            {
-                out.push(Err(s.clone()));
-            } else {
-                out.push(Ok(self.eval_toks(&toks, col + off + arg.len())?));
-            }
-        }
-        Ok(out)
-    }
-
-    fn data(&mut self, op: &str, rest: &str, col: usize, line: &Line) -> Result<(), E> {
-        if op == "fill" {
-            let args = split_args(rest);
-            if args.len() != 2 {
-                return err(Some(128), "fill needs a value and a count", col);
-            }
-            let count = self.eval_str(&args[1].1, col + args[1].0)?;
-            if !(0..=0x2200).contains(&count) {
-                return err(
-                    Some(126),
-                    format!("fill count {count} out of range"),
-                    col + args[1].0,
-                );
-            }
-            let vt = args[0].1.trim();
-            let inner = vt
-                .strip_prefix('(')
-                .and_then(|s| s.strip_suffix(')'))
-                .map(str::trim);
-            let insn_text = inner.filter(|s| {
-                let w = &s[..read_ident(s.as_bytes(), 0)];
-                is_base_mnemonic(&w.to_ascii_lowercase())
-            });
-            for _ in 0..count {
-                let word = match insn_text {
-                    Some(s) => {
-                        let n = read_ident(s.as_bytes(), 0);
-                        let base = col + args[0].0 + 1;
-                        let toks = self.lex(&s[n..], base + n)?;
-                        self.insn_word(
-                            &s[..n].to_ascii_lowercase(),
-                            &toks,
-                            base,
-                            base + s.len(),
-                            line,
-                        )?
-                    }
-                    None => (self.eval_str(vt, col + args[0].0)? & 0x3FFF) as u16,
-                };
-                self.put_word(word, col)?;
-            }
-            return Ok(());
-        }
-        let items = self.data_items(rest, col)?;
-        if items.is_empty() {
-            return err(Some(128), "Missing argument(s)", col);
-        }
-        let bytes_of = |items: &[Result<i64, Vec<u8>>]| -> Vec<i64> {
-            let mut b = Vec::new();
-            for it in items {
-                match it {
-                    Ok(v) => b.push(*v),
-                    Err(s) => b.extend(s.iter().map(|&c| c as i64)),
-                }
-            }
-            b
-        };
-        match op {
-            "dt" => {
-                for v in bytes_of(&items) {
-                    self.put_insn(
-                        Insn::Retlw {
-                            k: (v & 0xFF) as u8,
-                        },
-                        col,
-                    )?;
-                }
-            }
-            "de" => {
-                for v in bytes_of(&items) {
-                    self.put_word((v & 0xFF) as u16, col)?;
-                }
-            }
-            "db" => {
-                let b = bytes_of(&items);
-                for &v in &b {
-                    if !(-128..=255).contains(&v) {
-                        self.diag(
-                            Severity::Warning,
-                            Some(202),
-                            line,
-                            col,
-                            format!(
-                                "Argument out of range. Least significant bits used. {} ({}) > 0xff",
-                                v as i32,
-                                directives::c_hex(v)
-                            ),
-                        );
-                    }
-                }
-                for pair in b.chunks(2) {
-                    let w = ((pair[0] & 0xFF) << 8) | pair.get(1).map(|x| x & 0xFF).unwrap_or(0);
-                    self.word_303(w, line, col)?;
-                }
-            }
-            "da" => {
-                for it in &items {
-                    match it {
-                        Ok(v) => self.word_303(*v, line, col)?,
-                        Err(s) => {
-                            for pair in s.chunks(2) {
-                                let w = ((pair[0] as i64 & 0x7F) << 7)
-                                    | pair.get(1).map(|&x| x as i64 & 0x7F).unwrap_or(0);
-                                self.put_word(w as u16, col)?;
-                            }
-                        }
-                    }
-                }
-            }
-            _ => {
-                // dw / data
-                for it in &items {
-                    match it {
-                        Ok(v) => self.word_303(*v, line, col)?,
-                        Err(s) => {
-                            for pair in s.chunks(2) {
-                                let w = ((pair[0] as i64) << 8)
-                                    | pair.get(1).map(|&x| x as i64).unwrap_or(0);
-                                self.word_303(w, line, col)?;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// A data word: gpasm keeps 16 bits, then truncates a word wider than
-    /// 14 bits with Message 303.
-    fn word_303(&mut self, v: i64, line: &Line, col: usize) -> Result<(), E> {
-        let v = v & 0xFFFF;
-        if v > 0x3FFF {
-            self.diag(
-                Severity::Message,
-                Some(303),
-                line,
-                col,
-                format!("Program word too large. Truncated to core size: 0x{v:04X}"),
-            );
-        }
-        self.put_word((v & 0x3FFF) as u16, col)
-    }
-
-    fn instruction(
-        &mut self,
-        op: &str,
-        toks: &[Tok],
-        opcol: usize,
-        end: usize,
-        line: &Line,
-    ) -> Result<(), E> {
-        let insn = match self.insn_word(op, toks, opcol, end, line) {
-            Ok(i) => i,
-            Err(e) => {
-                // Keep the layout: a bad instruction still takes its word,
-                // so one error does not move every later label.
-                self.pc += 1;
-                return Err(e);
-            }
-        };
-        self.put_word(insn, opcol)
-    }
-
-    /// Build one instruction from its operand tokens.
-    fn insn_word(
-        &mut self,
-        op: &str,
-        toks: &[Tok],
-        opcol: usize,
-        end: usize,
-        line: &Line,
-    ) -> Result<u16, E> {
-        // Split operands on top-level commas.
-        let mut ops: Vec<&[Tok]> = Vec::new();
-        let mut depth = 0;
-        let mut start = 0;
-        for (k, t) in toks.iter().enumerate() {
-            match t.kind {
-                TokKind::Op("(") => depth += 1,
-                TokKind::Op(")") => depth -= 1,
-                TokKind::Op(",") if depth == 0 => {
-                    ops.push(&toks[start..k]);
-                    start = k + 1;
-                }
-                _ => {}
-            }
-        }
-        if !toks.is_empty() {
-            ops.push(&toks[start..]);
-        }
-        let want = |n: std::ops::RangeInclusive<usize>| -> Result<(), E> {
-            if n.contains(&ops.len()) {
-                Ok(())
-            } else if ops.len() < *n.start() {
-                err(Some(128), "Missing argument(s)", end)
-            } else {
-                let c = ops
-                    .get(*n.end())
-                    .and_then(|o| o.first())
-                    .map(|t| t.col)
-                    .unwrap_or(end);
-                err(Some(211), "Extraneous arguments on the line", c)
-            }
-        };
-        let col_of = |o: &[Tok]| o.first().map(|t| t.col).unwrap_or(end);
-        macro_rules! file {
-            ($o:expr) => {{
-                let o = $o;
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let v = self.operand(o, end, super::reloc::RelocType::F)?;
-                self.file_reg(v, col_of(o), line)
-            }};
-        }
-        macro_rules! lit8 {
-            ($o:expr) => {{
-                let o = $o;
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let v = self.operand(o, end, super::reloc::RelocType::Low)?;
-                self.lit8(v, col_of(o), line)
-            }};
-        }
-        let fd = |me: &mut Self, ops: &[&[Tok]]| -> Result<(u8, Dest), E> {
-            let o = ops[0];
-            if o.is_empty() {
-                return err(Some(128), "Missing argument(s)", end);
-            }
-            let v = me.operand(o, end, super::reloc::RelocType::F)?;
-            let f = me.file_reg(v, col_of(o), line);
-            let d = match ops.get(1) {
-                None => {
-                    me.diag(
-                        Severity::Message,
-                        Some(305),
-                        line,
-                        opcol,
-                        "Using default destination of 1 (file).",
-                    );
-                    Dest::F
-                }
-                Some(dt) => match dt {
-                    [Tok {
-                        kind: TokKind::Ident(n),
-                        ..
-                    }] if n.eq_ignore_ascii_case("w") && !me.syms.contains_key(n.as_str()) => {
-                        Dest::W
-                    }
-                    [Tok {
-                        kind: TokKind::Ident(n),
-                        ..
-                    }] if n.eq_ignore_ascii_case("f") && !me.syms.contains_key(n.as_str()) => {
-                        Dest::F
-                    }
-                    _ => {
-                        let v = me.eval_toks(dt, end)?;
-                        if v != 0 && v != 1 {
-                            me.diag(
-                                Severity::Warning,
-                                Some(202),
-                                line,
-                                col_of(dt),
-                                format!(
-                                    "Argument out of range. Least significant bits used. {} ({})",
-                                    v as i32,
-                                    directives::c_hex(v)
-                                ),
-                            );
-                        }
-                        if v & 1 == 0 {
-                            Dest::W
-                        } else {
-                            Dest::F
-                        }
-                    }
-                },
-            };
-            Ok((f, d))
-        };
-        let insn = match op {
-            "addwf" | "andwf" | "comf" | "decf" | "decfsz" | "incf" | "incfsz" | "iorwf"
-            | "movf" | "rlf" | "rrf" | "subwf" | "swapf" | "xorwf" => {
-                want(1..=2)?;
-                let (f, d) = fd(self, &ops)?;
-                match op {
-                    "addwf" => Insn::Addwf { f, d },
-                    "andwf" => Insn::Andwf { f, d },
-                    "comf" => Insn::Comf { f, d },
-                    "decf" => Insn::Decf { f, d },
-                    "decfsz" => Insn::Decfsz { f, d },
-                    "incf" => Insn::Incf { f, d },
-                    "incfsz" => Insn::Incfsz { f, d },
-                    "iorwf" => Insn::Iorwf { f, d },
-                    "movf" => Insn::Movf { f, d },
-                    "rlf" => Insn::Rlf { f, d },
-                    "rrf" => Insn::Rrf { f, d },
-                    "subwf" => Insn::Subwf { f, d },
-                    "swapf" => Insn::Swapf { f, d },
-                    _ => Insn::Xorwf { f, d },
-                }
-            }
-            "clrf" | "movwf" => {
-                want(1..=1)?;
-                let f = file!(ops[0]);
-                if op == "clrf" {
-                    Insn::Clrf { f }
-                } else {
-                    Insn::Movwf { f }
-                }
-            }
-            "bcf" | "bsf" | "btfsc" | "btfss" => {
-                want(2..=2)?;
-                let f = file!(ops[0]);
-                let bo = ops[1];
-                if bo.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                let b = self.eval_toks(bo, end)?;
-                if !(0..=7).contains(&b) {
-                    let why = if b < 0 {
-                        format!("Bit{{{b}}} < 0.")
-                    } else {
-                        format!("Bit{{{b}}} > 7.")
-                    };
-                    self.diag(
-                        Severity::Warning,
-                        Some(202),
-                        line,
-                        col_of(bo),
-                        format!("Argument out of range. Least significant bits used. {why}"),
-                    );
-                }
-                let b = (b & 7) as u8;
-                match op {
-                    "bcf" => Insn::Bcf { f, b },
-                    "bsf" => Insn::Bsf { f, b },
-                    "btfsc" => Insn::Btfsc { f, b },
-                    _ => Insn::Btfss { f, b },
-                }
-            }
-            "addlw" | "andlw" | "iorlw" | "movlw" | "retlw" | "sublw" | "xorlw" => {
-                want(1..=1)?;
-                let k = lit8!(ops[0]);
-                match op {
-                    "addlw" => Insn::Addlw { k },
-                    "andlw" => Insn::Andlw { k },
-                    "iorlw" => Insn::Iorlw { k },
-                    "movlw" => Insn::Movlw { k },
-                    "retlw" => Insn::Retlw { k },
-                    "sublw" => Insn::Sublw { k },
-                    _ => Insn::Xorlw { k },
-                }
-            }
-            "call" | "goto" => {
-                want(1..=1)?;
-                let o = ops[0];
-                if o.is_empty() {
-                    return err(Some(128), "Missing argument(s)", end);
-                }
-                // gpasm 1.4 uses the low 11 bits of any target, silently
-                // (no page-crossing message either).
-                let kind = if op == "call" {
-                    super::reloc::RelocType::Call
-                } else {
-                    super::reloc::RelocType::Goto
-                };
-                let v = self.operand(o, end, kind)?;
-                if self.pass == 2 && self.reloc.is_none() {
-                    self.branches.push((self.pc, v as u32 & 0x1FFF));
-                }
-                let k = (v & 0x7FF) as u16;
-                if op == "call" {
-                    Insn::Call { k }
-                } else {
-                    Insn::Goto { k }
-                }
-            }
-            "tris" => {
-                want(1..=1)?;
-                self.diag(
-                    Severity::Warning,
-                    Some(224),
-                    line,
-                    opcol,
-                    "Use of this instruction is not recommended: \"tris\"",
-                );
-                let f = file!(ops[0]);
-                // gpasm encodes the operand's low five bits.
-                return Ok(0x0060 | (f as u16 & 0x1F));
-            }
-            _ => {
-                want(0..=0)?;
-                match op {
-                    "clrw" => Insn::Clrw,
-                    "nop" => Insn::Nop,
-                    "clrwdt" => Insn::Clrwdt,
-                    "retfie" => Insn::Retfie,
-                    "return" => Insn::Return,
-                    "sleep" => Insn::Sleep,
-                    _ => {
-                        self.diag(
-                            Severity::Warning,
-                            Some(224),
-                            line,
-                            opcol,
-                            "Use of this instruction is not recommended: \"option\"",
-                        );
-                        Insn::Option
-                    }
-                }
-            }
-        };
-        Ok(encode(insn))
     }
 
     /// Run the top-level file `name` (its lines come from the file cache
@@ -2775,61 +817,7 @@ fn assemble_here(name: &str, text: &str, opts: &AsmOptions) -> Result<Assembly, 
         });
     }
 
-    let mut image = Image::default();
-    let mut badrom = Vec::new();
-    for (addr, w) in a.mem.iter().enumerate() {
-        let Some(w) = *w else { continue };
-        match addr {
-            0..=0x1FFF => image.program[addr] = Some(w),
-            0x2000..=0x2003 => image.idlocs[addr - 0x2000] = Some(w),
-            0x2007 => image.config = Some(w),
-            0x2100..=0x21FF => {}
-            _ => badrom.push((addr as u32, w)),
-        }
-    }
-    badrom.extend(a.far.iter().map(|(&k, &v)| (k, v)));
-    // EEPROM byte n is the HEX byte 0x4200 + 2n (the low byte of word
-    // 0x2100 + n); the odd bytes, high bytes to a programmer, are only in
-    // the HEX.
-    a.ee_words.sort_by_key(|w| w.0);
-    for &(byte, w) in &a.ee_words {
-        for (b, v) in [(byte, w as u8), (byte + 1, (w >> 8) as u8)] {
-            let n = ((b - EE_BYTE) / 2) as usize;
-            if b % 2 == 0 && n < image.eeprom.len() {
-                image.eeprom[n] = Some(v);
-            }
-        }
-    }
-    let mut names: Vec<(&String, &Sym)> = a.syms.iter().collect();
-    names.sort_by(|a, b| a.0.cmp(b.0));
-    for (n, s) in names {
-        let kind = if s.class == SymClass::Label && s.value < 0x2000 {
-            SymbolKind::Code
-        } else {
-            SymbolKind::Data
-        };
-        image.symbols.push(Symbol {
-            name: n.clone(),
-            value: s.value as u32,
-            kind,
-        });
-    }
-    image.sort_symbols();
-    for (addr, file, lineno) in &a.line_table {
-        let index = match image.files.iter().position(|f| **f == **file) {
-            Some(i) => i,
-            None => {
-                image.files.push(file.to_string());
-                image.files.len() - 1
-            }
-        };
-        image.lines.push(SourceLine {
-            addr: *addr,
-            file: index as u32,
-            line: *lineno as u32,
-        });
-    }
-    image.sort_lines();
+    let (image, badrom) = a.image();
 
     let report = super::report::MemoryReport::build(&image, &a.ram, &a.branches);
     let warnings = a.diags.clone();
@@ -2847,36 +835,4 @@ fn assemble_here(name: &str, text: &str, opts: &AsmOptions) -> Result<Assembly, 
         eeprom_hex: a.ee_words,
         hex_format: a.hex_format,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn column_rule() {
-        let m = Map::default();
-        let h = split_head("lab nop", &m);
-        assert_eq!(h.label.unwrap().0, "lab");
-        assert_eq!(h.op.unwrap().0, "nop");
-        let h = split_head("\tlab: nop", &m);
-        assert_eq!(h.label.unwrap().0, "lab");
-        let h = split_head("\tnop", &m);
-        assert!(h.label.is_none());
-        let h = split_head("nop", &m);
-        assert!(h.label.is_none());
-        assert_eq!(h.op.unwrap().0, "nop");
-        let h = split_head("x = 3", &m);
-        assert_eq!(h.label.unwrap().0, "x");
-        assert!(h.op.is_none());
-    }
-
-    #[test]
-    fn args_split_outside_quotes_and_parens() {
-        let a: Vec<String> = split_args(" a, (b,c) , \"x,y\"")
-            .into_iter()
-            .map(|x| x.1)
-            .collect();
-        assert_eq!(a, vec!["a", "(b,c)", "\"x,y\""]);
-    }
 }
