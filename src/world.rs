@@ -10,9 +10,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use picsim_emulator::image::Image;
+use picsim_emulator::pins::Pin;
 use picsim_emulator::trace::InsnTracer;
 use picsim_emulator::{Mcu, McuOptions};
-use picsim_peripherals::{builtin_maze, Board, EventKind, Maze, Outcome, Simulation};
+use picsim_peripherals::{builtin_maze, Board, EventKind, Maze, Outcome, Simulation, Summary};
 
 use crate::error::CliError;
 use crate::event_trace::{self, fnv64, ChipRecord, Header, Probes, Routine, TraceChip};
@@ -180,6 +181,173 @@ pub fn board_mcu(image: &Image, board: &Board) -> Mcu {
     )
 }
 
+/// Write one output: `f` fills the sink, then the sink is committed
+/// (nothing is visible before); an error names the output.
+fn write_out(
+    out: Option<(String, Sink)>,
+    f: impl FnOnce(&mut Sink) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    if let Some((spec, mut sink)) = out {
+        f(&mut sink).map_err(|e| CliError::write(&spec, e))?;
+        sink.commit().map_err(|e| CliError::write(&spec, e))?;
+    }
+    Ok(())
+}
+
+/// The outputs of a run, opened before it starts: a bad path fails at
+/// once, and nothing is visible until it is complete.
+#[derive(Debug)]
+struct Sinks {
+    trace: Option<(String, Sink)>,
+    vcd: Option<(String, Sink)>,
+    svg: Option<(String, Sink)>,
+    html: Option<(String, Sink)>,
+}
+
+impl Sinks {
+    fn open(o: &Outputs) -> Result<Sinks, CliError> {
+        Ok(Sinks {
+            trace: open(&o.trace)?,
+            vcd: open(&o.vcd)?,
+            svg: open(&o.svg)?,
+            html: open(&o.html)?,
+        })
+    }
+
+    /// The run records the world (events and poses) for some output.
+    fn sampled(&self) -> bool {
+        self.vcd.is_some() || self.svg.is_some() || self.html.is_some()
+    }
+}
+
+/// What the chip's probes watch for the outputs `o`: the routines of
+/// `--trace-calls`, the VCD's signals and registers, and the instruction
+/// trace window (its header written).
+fn probes_for(w: &WorldRun, board: &Board) -> Result<Probes, CliError> {
+    let o = &w.outputs;
+    let mut probes = Probes::default();
+    probes.set_routines(routines(w.image, &o.trace_calls)?);
+    probes.signals = o.vcd.is_some();
+    probes.regs = o.vcd_regs.iter().map(|r| r.1).collect();
+    if let Some((spec, sink)) = open(&o.trace_insn)? {
+        let mut t = InsnTracer::new(sink, o.trace_regs.clone()).window(o.from, o.to);
+        let extra = vec![
+            format!("picsim={}", crate::VERSION),
+            format!(
+                "clock: {} Hz, maze {}, seed {}, window {}..{}",
+                board.clock_hz, w.maze, w.seed, o.from, o.to
+            ),
+            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
+        ];
+        t.header(&w.firmware_name, &extra)
+            .map_err(|e| CliError::write(&spec, e))?;
+        probes.insn = Some((t, o.from, o.to));
+    }
+    Ok(probes)
+}
+
+/// Run `sim` to its outcome, sampling the world after each scheduler pass
+/// (each sample that differs from the last).
+fn run_sampled(sim: &mut Simulation<TraceChip>) -> (Summary, Vec<Sample>) {
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut push = |sim: &Simulation<TraceChip>| {
+        let s = Sample {
+            cycle: sim.chip().mcu().cycle(),
+            pose: sim.pose(),
+            servo_deg: sim.servo_deg(),
+            steer_deg: sim.steer_deg(),
+        };
+        if samples.last().is_none_or(|l| l.differs(&s)) {
+            samples.push(s);
+        }
+    };
+    push(sim);
+    loop {
+        sim.step();
+        push(sim);
+        let done = sim
+            .events()
+            .last()
+            .is_some_and(|e| matches!(e.kind, EventKind::Outcome { .. }));
+        if done {
+            break;
+        }
+    }
+    (sim.run(), samples)
+}
+
+/// The VCD of a run: the sensor voltage, the A/D results, the wired pins
+/// from their `initial` levels, the probes' signals and registers, the
+/// world's samples.
+fn write_vcd(
+    sink: &mut Sink,
+    sim: &Simulation<TraceChip>,
+    probes: &Probes,
+    vcd_regs: &[(String, u16)],
+    (wired, initial): (&[(Pin, &'static str)], &[Option<bool>]),
+    samples: &[Sample],
+    clock: f64,
+) -> std::io::Result<()> {
+    let chip = sim.chip();
+    let sensor: Vec<(u64, f64)> = sim
+        .events()
+        .iter()
+        .filter_map(|e| match e.kind {
+            EventKind::Sensor { volts, .. } => Some((e.cycle, volts)),
+            _ => None,
+        })
+        .collect();
+    let adc: Vec<(u64, u16)> = chip
+        .adc
+        .iter()
+        .filter_map(|(c, r)| match r {
+            ChipRecord::Adc { result, .. } => Some((*c, *result)),
+            _ => None,
+        })
+        .collect();
+    let reg_names: Vec<String> = vcd_regs.iter().map(|r| r.0.clone()).collect();
+    let v = vcd_out::VcdInput {
+        sensor: &sensor,
+        adc: &adc,
+        clock_hz: clock,
+        pins: wired,
+        initial,
+        edges: &chip.edges,
+        signals: &probes.sig_changes,
+        samples,
+        regs: &reg_names,
+        reg_changes: &probes.reg_changes,
+        end: chip.mcu().cycle(),
+    };
+    vcd_out::write(sink, &v)
+}
+
+/// The run summary (stdout, or stderr with `--summary-to-stderr`): the
+/// maze, then the simulation's summary, whose console line says how many
+/// of its lines it shows.
+fn print_summary(maze: &str, summary: &Summary, to_stderr: bool) -> Result<(), CliError> {
+    let mut text = format!("maze:      {maze}\n{summary}");
+    if summary.uart_tail.len() < summary.uart_lines {
+        let line = format!(
+            "console:   {} lines, {} framing errors",
+            summary.uart_lines, summary.framing_errors
+        );
+        text = text.replacen(
+            &line,
+            &format!("{line} (the last {} shown)", summary.uart_tail.len()),
+            1,
+        );
+    }
+    if to_stderr {
+        for line in text.lines() {
+            errln!("{line}");
+        }
+    } else {
+        out::with_stdout(|o| writeln!(o, "{text}"))?;
+    }
+    Ok(())
+}
+
 /// Run the robot; exit 0 when the goal is reached, 1 for any other outcome.
 pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
     let analysis = std::mem::take(&mut w.analysis);
@@ -196,91 +364,43 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
     }
     let (maze, maze_text) = load_maze(w.maze)?;
     let o = &w.outputs;
-    let mut probes = Probes::default();
-    probes.set_routines(routines(w.image, &o.trace_calls)?);
-    probes.signals = o.vcd.is_some();
-    probes.regs = o.vcd_regs.iter().map(|r| r.1).collect();
-    // Open every output before the run: a bad path fails at once, and
-    // nothing is visible until it is complete.
-    let mut trace_sink = open(&o.trace)?;
-    let mut vcd_sink = open(&o.vcd)?;
-    let mut svg_sink = open(&o.svg)?;
-    let mut html_sink = open(&o.html)?;
-    if let Some((spec, sink)) = open(&o.trace_insn)? {
-        let mut t = InsnTracer::new(sink, o.trace_regs.clone()).window(o.from, o.to);
-        let extra = vec![
-            format!("picsim={}", crate::VERSION),
-            format!(
-                "clock: {} Hz, maze {}, seed {}, window {}..{}",
-                board.clock_hz, w.maze, w.seed, o.from, o.to
-            ),
-            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
-        ];
-        t.header(&w.firmware_name, &extra)
-            .map_err(|e| CliError::write(&spec, e))?;
-        probes.insn = Some((t, o.from, o.to));
-    }
-    let insn_spec = o.trace_insn.clone();
+    let mut sinks = Sinks::open(o)?;
+    let probes = probes_for(w, &board)?;
     let mut mcu = board_mcu(w.image, &board);
     analysis.enable(&mut mcu);
     let wired = board.wired_pins();
     let initial: Vec<Option<bool>> = wired.iter().map(|(p, _)| mcu.pin_driven(*p)).collect();
-    let mut chip = TraceChip::new(mcu, trace_sink.is_some() || vcd_sink.is_some(), probes);
-    chip.keep_edges = vcd_sink.is_some();
+    let mut chip = TraceChip::new(mcu, sinks.trace.is_some() || sinks.vcd.is_some(), probes);
+    chip.keep_edges = sinks.vcd.is_some();
     let geometry = board.robot.clone();
     let clock = board.clock_hz;
     let mut sim = Simulation::new(chip, board, maze, w.seed)?;
-    let sampled = vcd_sink.is_some() || svg_sink.is_some() || html_sink.is_some();
-    sim.set_recording(trace_sink.is_some() || sampled);
+    sim.set_recording(sinks.trace.is_some() || sinks.sampled());
     if let Some(t) = w.max_time {
         sim.set_max_time(t);
     }
     let started = Instant::now();
-    let mut samples: Vec<Sample> = Vec::new();
-    let summary = if sampled {
-        // Step by step, sampling the world after each scheduler pass.
-        let mut push = |sim: &Simulation<TraceChip>| {
-            let s = Sample {
-                cycle: sim.chip().mcu().cycle(),
-                pose: sim.pose(),
-                servo_deg: sim.servo_deg(),
-                steer_deg: sim.steer_deg(),
-            };
-            if samples.last().is_none_or(|l| l.differs(&s)) {
-                samples.push(s);
-            }
-        };
-        push(&sim);
-        loop {
-            sim.step();
-            push(&sim);
-            let done = sim
-                .events()
-                .last()
-                .is_some_and(|e| matches!(e.kind, EventKind::Outcome { .. }));
-            if done {
-                break;
-            }
-        }
-        sim.run()
+    let (summary, samples) = if sinks.sampled() {
+        run_sampled(&mut sim)
     } else {
-        sim.run()
+        (sim.run(), Vec::new())
     };
     let wall = started.elapsed().as_secs_f64();
     if let Some(spec) = w.uart {
-        let mut sink = Sink::open(spec).map_err(|e| CliError::write(spec, e))?;
-        for line in sim.uart_lines() {
-            writeln!(sink, "{line}").map_err(|e| CliError::write(spec, e))?;
-        }
-        sink.commit().map_err(|e| CliError::write(spec, e))?;
+        let sink = Sink::open(spec).map_err(|e| CliError::write(spec, e))?;
+        write_out(Some((spec.to_string(), sink)), |sink| {
+            sim.uart_lines()
+                .iter()
+                .try_for_each(|line| writeln!(sink, "{line}"))
+        })?;
     }
     let chip = sim.chip();
     let mut probes = chip.probes.borrow_mut();
-    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), insn_spec) {
-        let sink = t.finish().map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
+    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), &o.trace_insn) {
+        let sink = t.finish().map_err(|e| CliError::write(spec, e))?;
+        sink.commit().map_err(|e| CliError::write(spec, e))?;
     }
-    if let Some((spec, mut sink)) = trace_sink.take() {
+    write_out(sinks.trace.take(), |sink| {
         let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
             firmware: w.firmware_name.clone(),
@@ -291,44 +411,19 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
             seed: w.seed,
             clock_hz: clock as u64,
         };
-        event_trace::write_trace(&mut sink, &h, sim.events(), &records)
-            .map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
-    if let Some((spec, mut sink)) = vcd_sink.take() {
-        let sensor: Vec<(u64, f64)> = sim
-            .events()
-            .iter()
-            .filter_map(|e| match e.kind {
-                EventKind::Sensor { volts, .. } => Some((e.cycle, volts)),
-                _ => None,
-            })
-            .collect();
-        let adc: Vec<(u64, u16)> = chip
-            .adc
-            .iter()
-            .filter_map(|(c, r)| match r {
-                ChipRecord::Adc { result, .. } => Some((*c, *result)),
-                _ => None,
-            })
-            .collect();
-        let reg_names: Vec<String> = o.vcd_regs.iter().map(|r| r.0.clone()).collect();
-        let v = vcd_out::VcdInput {
-            sensor: &sensor,
-            adc: &adc,
-            clock_hz: clock,
-            pins: &wired,
-            initial: &initial,
-            edges: &chip.edges,
-            signals: &probes.sig_changes,
-            samples: &samples,
-            regs: &reg_names,
-            reg_changes: &probes.reg_changes,
-            end: chip.mcu().cycle(),
-        };
-        vcd_out::write(&mut sink, &v).map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
+        event_trace::write_trace(sink, &h, sim.events(), &records)
+    })?;
+    write_out(sinks.vcd.take(), |sink| {
+        write_vcd(
+            sink,
+            &sim,
+            &probes,
+            &o.vcd_regs,
+            (&wired, &initial),
+            &samples,
+            clock,
+        )
+    })?;
     let plot = || svg_out::Plot {
         maze: sim.maze(),
         geometry: &geometry,
@@ -338,41 +433,18 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
         title: format!("{} / {} / seed {}", w.firmware_name, w.maze, w.seed),
         seconds: summary.seconds,
     };
-    if let Some((spec, mut sink)) = svg_sink.take() {
-        svg_out::write(&mut sink, &plot()).map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
-    if let Some((spec, mut sink)) = html_sink.take() {
+    write_out(sinks.svg.take(), |sink| svg_out::write(sink, &plot()))?;
+    write_out(sinks.html.take(), |sink| {
         let replay = html_replay::Replay {
             plot: plot(),
             cycles_per_second: clock / 4.0,
             end_cycle: summary.cycles,
         };
-        html_replay::write(&mut sink, &replay).map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
+        html_replay::write(sink, &replay)
+    })?;
     drop(probes);
     analysis.finish(w.image, sim.chip().mcu())?;
-    // The console line says how many of its lines the summary shows.
-    let mut text = format!("maze:      {}\n{summary}", w.maze);
-    if summary.uart_tail.len() < summary.uart_lines {
-        let line = format!(
-            "console:   {} lines, {} framing errors",
-            summary.uart_lines, summary.framing_errors
-        );
-        text = text.replacen(
-            &line,
-            &format!("{line} (the last {} shown)", summary.uart_tail.len()),
-            1,
-        );
-    }
-    if o.summary_to_stderr {
-        for line in text.lines() {
-            errln!("{line}");
-        }
-    } else {
-        out::with_stdout(|o| writeln!(o, "{text}"))?;
-    }
+    print_summary(w.maze, &summary, o.summary_to_stderr)?;
     if wall > 0.0 {
         errln!(
             "picsim {}: speed {:.1} simulated s per wall s ({:.1} M cycles/s)",
