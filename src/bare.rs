@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use picsim_emulator::image::{Image, SymbolKind};
-use picsim_emulator::trace::{write_dump, InsnTracer};
+use picsim_emulator::trace::write_dump;
 use picsim_emulator::{sfr, Mcu, McuOptions, StopReason};
 
 use crate::coverage::Analysis;
@@ -118,17 +118,14 @@ pub fn run(image: &Image, opts: &BareRun, analysis: Analysis) -> Result<ExitCode
             .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
     }
     let stops: Vec<u16> = opts.stop_at.iter().map(|(_, a)| *a).collect();
-    let stop = if let Some(spec) = &opts.trace_insn {
-        let sink = Sink::open(spec).map_err(|e| CliError::write(spec, e))?;
-        let mut tracer = InsnTracer::new(sink, opts.trace_regs.clone()).window(opts.from, opts.to);
-        let header = vec![
-            format!("picsim={}", crate::VERSION),
-            format!("clock: {} Hz, cycles {}", opts.clock_hz, opts.cycles),
-            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
-        ];
-        tracer
-            .header(&opts.program, &header)
-            .map_err(|e| CliError::write(spec, e))?;
+    let tracer = crate::world::insn_tracer(
+        &opts.trace_insn,
+        &opts.trace_regs,
+        (opts.from, opts.to),
+        &opts.program,
+        format!("clock: {} Hz, cycles {}", opts.clock_hz, opts.cycles),
+    )?;
+    let stop = if let (Some(spec), Some((mut tracer, _, _))) = (&opts.trace_insn, tracer) {
         let stop = run_loop(&mut mcu, opts.cycles, &stops, &mut tracer);
         if opts.dump && spec == "-" {
             write_dump(&mcu, tracer.writer()).map_err(|e| CliError::write(spec, e))?;

@@ -9,18 +9,18 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use picsim_emulator::image::Image;
+use picsim_emulator::part::Part;
 use picsim_emulator::pins::Pin;
-use picsim_emulator::trace::InsnTracer;
 use picsim_emulator::{Mcu, McuOptions};
 use picsim_peripherals::board_file::{self, BoardSpec};
 use picsim_peripherals::{Bench, Chip};
 
 use crate::bare::BareRun;
 use crate::error::CliError;
-use crate::event_trace::{self, ChipRecord, Header, Probes, TraceChip};
-use crate::output::Sink;
-use crate::state_file;
+use crate::event_trace::{self, Header, Probes, TraceChip};
+use crate::state_file::{self, State};
 use crate::vcd_out;
+use crate::world::{finish_insn_trace, insn_tracer, open, write_out};
 
 /// A board for `--board NAME|FILE`: a file when one exists by that name,
 /// else a built-in board (`picsim boards`). Also returns the trace header
@@ -84,6 +84,83 @@ fn all_pins() -> Vec<(Pin, &'static str)> {
         .collect()
 }
 
+/// A 28-pin part has no PORTD/PORTE: a device wired there is an error.
+fn check_ports(board: &BoardSpec, board_name: &str, part: Part) -> Result<(), CliError> {
+    for d in &board.devices {
+        for p in d.pins() {
+            if !part.has_port(p.pin.port) {
+                return Err(CliError::Input(format!(
+                    "{board_name}: device '{}' pin {} = {}: the {} (28 pins) has no PORT{:?}",
+                    d.name(),
+                    p.role,
+                    p.pin,
+                    part.name(),
+                    p.pin.port
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `--load-state`: re-execute the board from power-on with the file's
+/// edits, then check the chip and the board against the file.
+fn restore_state(
+    bench: &mut Bench<TraceChip>,
+    (file, st): &(String, State),
+    cycles: u64,
+) -> Result<(), CliError> {
+    if cycles < st.cycle {
+        return Err(CliError::Usage(format!(
+            "--load-state: the state is at cycle {}, after --cycles {cycles} (both count from power-on)",
+            st.cycle
+        )));
+    }
+    for (c, e) in &st.edits {
+        run_board_to(bench, *c);
+        e.apply(&mut bench.chip_mut().inner.0);
+    }
+    run_board_to(bench, st.cycle);
+    let lines = state_file::board_lines(None, bench.devices(), bench.cycle());
+    st.verify(&bench.chip().inner.0)
+        .and_then(|()| st.verify_board(&lines))
+        .map_err(|e| CliError::Input(format!("{file}: {e}")))
+}
+
+/// Run the board to `cycles` or one of the `stops` addresses (one
+/// breakpoint is the chip's; several are checked every cycle): the
+/// breakpoint reached, if any, and the stop's text.
+fn run_to_stops(bench: &mut Bench<TraceChip>, cycles: u64, stops: &[u16]) -> (Option<u16>, String) {
+    if stops.len() == 1 {
+        bench.chip_mut().inner.0.set_breakpoint(Some(stops[0]));
+    }
+    let mut reached = None;
+    while !bench.done() && bench.cycle() < cycles {
+        let pc = bench.chip().inner.0.pc();
+        if stops.len() > 1 && stops.contains(&pc) {
+            reached = Some(pc);
+            break;
+        }
+        let to = if stops.len() > 1 {
+            bench.cycle() + 1
+        } else {
+            cycles
+        };
+        bench.step(to);
+        let _ = bench.take_watched_edges();
+    }
+    let mcu = &bench.chip().inner.0;
+    if reached.is_none() && stops.len() == 1 && bench.halted().is_some() && mcu.pc() == stops[0] {
+        reached = Some(stops[0]);
+    }
+    let stop_text = match (reached, bench.halted()) {
+        (Some(pc), _) => format!("breakpoint {pc:04X}"),
+        (None, Some(why)) => why.to_string(),
+        (None, None) => "cycle limit".to_string(),
+    };
+    (reached, stop_text)
+}
+
 /// Run `image` on `board` to `opts.cycles` (or a `--stop-at` address):
 /// exit 0, or 1 when `--stop-at` was given and not reached.
 pub fn run(
@@ -94,51 +171,23 @@ pub fn run(
     out: &BoardOutputs,
     analysis: crate::coverage::Analysis,
 ) -> Result<ExitCode, CliError> {
-    let open = |spec: &Option<String>| -> Result<Option<(String, Sink)>, CliError> {
-        spec.as_ref()
-            .map(|s| {
-                Sink::open(s)
-                    .map(|k| (s.clone(), k))
-                    .map_err(|e| CliError::write(s, e))
-            })
-            .transpose()
-    };
-    // A 28-pin part has no PORTD/PORTE: a device wired there is an error.
-    for d in &board.devices {
-        for p in d.pins() {
-            if !opts.part.has_port(p.pin.port) {
-                return Err(CliError::Input(format!(
-                    "{board_name}: device '{}' pin {} = {}: the {} (28 pins) has no PORT{:?}",
-                    d.name(),
-                    p.role,
-                    p.pin,
-                    opts.part.name(),
-                    p.pin.port
-                )));
-            }
-        }
-    }
-    let mut trace_sink = open(&out.trace)?;
-    let mut vcd_sink = open(&out.vcd)?;
-    let mut uart_sink = open(&opts.uart)?;
+    check_ports(&board, board_name, opts.part)?;
+    let trace_sink = open(&out.trace)?;
+    let vcd_sink = open(&out.vcd)?;
+    let uart_sink = open(&opts.uart)?;
     let mut probes = Probes::default();
     probes.signals = vcd_sink.is_some();
     probes.regs = out.vcd_regs.iter().map(|r| r.1).collect();
-    let insn = open(&opts.trace_insn)?;
-    if let Some((spec, sink)) = insn {
-        let mut t = InsnTracer::new(sink, opts.trace_regs.clone()).window(opts.from, opts.to);
-        let header = vec![
-            format!("picsim={}", crate::VERSION),
-            format!(
-                "clock: {} Hz, board {board_name}, cycles {}",
-                opts.clock_hz, opts.cycles
-            ),
-            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
-        ];
-        t.header(&opts.program, &header)
-            .map_err(|e| CliError::write(&spec, e))?;
-        probes.insn = Some((t, opts.from, opts.to));
-    }
+    probes.insn = insn_tracer(
+        &opts.trace_insn,
+        &opts.trace_regs,
+        (opts.from, opts.to),
+        &opts.program,
+        format!(
+            "clock: {} Hz, board {board_name}, cycles {}",
+            opts.clock_hz, opts.cycles
+        ),
+    )?;
     let mut mcu = Mcu::new(
         image,
         McuOptions {
@@ -162,68 +211,22 @@ pub fn run(
             bench.watch(*p);
         }
     }
-    if let Some((file, st)) = &opts.load_state {
-        // Re-execute the board from power-on with the file's edits, then
-        // check the chip and the board against the file.
-        if opts.cycles < st.cycle {
-            return Err(CliError::Usage(format!(
-                "--load-state: the state is at cycle {}, after --cycles {} (both count from power-on)",
-                st.cycle, opts.cycles
-            )));
-        }
-        for (c, e) in &st.edits {
-            run_board_to(&mut bench, *c);
-            e.apply(&mut bench.chip_mut().inner.0);
-        }
-        run_board_to(&mut bench, st.cycle);
-        let lines = state_file::board_lines(None, bench.devices(), bench.cycle());
-        st.verify(&bench.chip().inner.0)
-            .and_then(|()| st.verify_board(&lines))
-            .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    if let Some(ls) = &opts.load_state {
+        restore_state(&mut bench, ls, opts.cycles)?;
     }
-    if stops.len() == 1 {
-        bench.chip_mut().inner.0.set_breakpoint(Some(stops[0]));
-    }
-    // Run: one breakpoint is the chip's; several are checked every cycle.
-    let mut reached = None;
-    while !bench.done() && bench.cycle() < opts.cycles {
-        let pc = bench.chip().inner.0.pc();
-        if stops.len() > 1 && stops.contains(&pc) {
-            reached = Some(pc);
-            break;
-        }
-        let to = if stops.len() > 1 {
-            bench.cycle() + 1
-        } else {
-            opts.cycles
-        };
-        bench.step(to);
-        let _ = bench.take_watched_edges();
-    }
-    let mcu = &bench.chip().inner.0;
-    if reached.is_none() && stops.len() == 1 && bench.halted().is_some() && mcu.pc() == stops[0] {
-        reached = Some(stops[0]);
-    }
-    let stop_text = match (reached, bench.halted()) {
-        (Some(pc), _) => format!("breakpoint {pc:04X}"),
-        (None, Some(why)) => why.to_string(),
-        (None, None) => "cycle limit".to_string(),
-    };
+    let (reached, stop_text) = run_to_stops(&mut bench, opts.cycles, &stops);
     // Outputs.
     let chip = bench.chip();
     let mut probes = chip.probes.borrow_mut();
-    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), &opts.trace_insn) {
-        let sink = t.finish().map_err(|e| CliError::write(spec, e))?;
-        sink.commit().map_err(|e| CliError::write(spec, e))?;
-    }
-    if let Some((spec, mut sink)) = uart_sink.take() {
-        for b in chip.inner.0.usart_tx_log() {
-            sink.write_all(&[b.data as u8])
-                .map_err(|e| CliError::write(&spec, e))?;
-        }
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
-    if let Some((spec, mut sink)) = trace_sink.take() {
+    finish_insn_trace(&mut probes, &opts.trace_insn)?;
+    write_out(uart_sink, |sink| {
+        chip.inner
+            .0
+            .usart_tx_log()
+            .iter()
+            .try_for_each(|b| sink.write_all(&[b.data as u8]))
+    })?;
+    write_out(trace_sink, |sink| {
         let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
             firmware: opts.program.clone(),
@@ -234,23 +237,13 @@ pub fn run(
             seed: 0,
             clock_hz: u64::from(opts.clock_hz),
         };
-        event_trace::write_trace(&mut sink, &h, bench.events(), &records)
-            .map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
-    if let Some((spec, mut sink)) = vcd_sink.take() {
-        let adc: Vec<(u64, u16)> = chip
-            .adc
-            .iter()
-            .filter_map(|(c, r)| match r {
-                ChipRecord::Adc { result, .. } => Some((*c, *result)),
-                _ => None,
-            })
-            .collect();
+        event_trace::write_trace(sink, &h, bench.events(), &records)
+    })?;
+    write_out(vcd_sink, |sink| {
         let reg_names: Vec<String> = out.vcd_regs.iter().map(|r| r.0.clone()).collect();
         let v = vcd_out::VcdInput {
             sensor: &[],
-            adc: &adc,
+            adc: &chip.adc_results(),
             clock_hz: f64::from(opts.clock_hz),
             pins: &pins,
             initial: &initial,
@@ -261,9 +254,8 @@ pub fn run(
             reg_changes: &probes.reg_changes,
             end: chip.cycle(),
         };
-        vcd_out::write(&mut sink, &v).map_err(|e| CliError::write(&spec, e))?;
-        sink.commit().map_err(|e| CliError::write(&spec, e))?;
-    }
+        vcd_out::write(sink, &v)
+    })?;
     drop(probes);
     for line in bench.report() {
         crate::out::errln!("picsim: board: {line}");

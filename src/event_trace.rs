@@ -328,6 +328,19 @@ impl TraceChip {
 }
 
 impl TraceChip {
+    /// The completed A/D conversions' results with their cycles.
+    pub fn adc_results(&self) -> Vec<(u64, u16)> {
+        self.adc
+            .iter()
+            .filter_map(|(c, r)| match r {
+                ChipRecord::Adc { result, .. } => Some((*c, *result)),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+impl TraceChip {
     fn take_conversions(&mut self) {
         if !self.adc_log {
             return;

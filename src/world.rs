@@ -16,7 +16,7 @@ use picsim_emulator::{Mcu, McuOptions};
 use picsim_peripherals::{builtin_maze, Board, EventKind, Maze, Outcome, Simulation, Summary};
 
 use crate::error::CliError;
-use crate::event_trace::{self, fnv64, ChipRecord, Header, Probes, Routine, TraceChip};
+use crate::event_trace::{self, fnv64, Header, Probes, Routine, TraceChip};
 use crate::html_replay;
 use crate::input::{self, MAX_FILE};
 use crate::out::{self, errln};
@@ -158,7 +158,9 @@ fn routines(image: &Image, names: &[String]) -> Result<Vec<Routine>, CliError> {
         .collect()
 }
 
-fn open(spec: &Option<String>) -> Result<Option<(String, Sink)>, CliError> {
+/// Open the output `spec` names (a path or `-`), if any: the sink with
+/// its name for messages.
+pub(crate) fn open(spec: &Option<String>) -> Result<Option<(String, Sink)>, CliError> {
     spec.as_ref()
         .map(|s| {
             Sink::open(s)
@@ -166,6 +168,42 @@ fn open(spec: &Option<String>) -> Result<Option<(String, Sink)>, CliError> {
                 .map_err(|e| CliError::write(s, e))
         })
         .transpose()
+}
+
+/// The instruction tracer of `--trace-insn` (when given): its window,
+/// registers and header (this picsim, `run_line` about the run, the
+/// numbers note) written for `program`.
+pub(crate) fn insn_tracer(
+    spec: &Option<String>,
+    regs: &[u16],
+    (from, to): (u64, u64),
+    program: &str,
+    run_line: String,
+) -> Result<Option<(InsnTracer<Sink>, u64, u64)>, CliError> {
+    let Some((spec, sink)) = open(spec)? else {
+        return Ok(None);
+    };
+    let mut t = InsnTracer::new(sink, regs.to_vec()).window(from, to);
+    let extra = vec![
+        format!("picsim={}", crate::VERSION),
+        run_line,
+        "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
+    ];
+    t.header(program, &extra)
+        .map_err(|e| CliError::write(&spec, e))?;
+    Ok(Some((t, from, to)))
+}
+
+/// Finish and commit the instruction trace the probes hold, if any.
+pub(crate) fn finish_insn_trace(
+    probes: &mut Probes,
+    spec: &Option<String>,
+) -> Result<(), CliError> {
+    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), spec) {
+        let sink = t.finish().map_err(|e| CliError::write(spec, e))?;
+        sink.commit().map_err(|e| CliError::write(spec, e))?;
+    }
+    Ok(())
 }
 
 /// The chip of a robot board run: `image` at the board's clock and supply
@@ -183,7 +221,7 @@ pub fn board_mcu(image: &Image, board: &Board) -> Mcu {
 
 /// Write one output: `f` fills the sink, then the sink is committed
 /// (nothing is visible before); an error names the output.
-fn write_out(
+pub(crate) fn write_out(
     out: Option<(String, Sink)>,
     f: impl FnOnce(&mut Sink) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
@@ -229,20 +267,16 @@ fn probes_for(w: &WorldRun, board: &Board) -> Result<Probes, CliError> {
     probes.set_routines(routines(w.image, &o.trace_calls)?);
     probes.signals = o.vcd.is_some();
     probes.regs = o.vcd_regs.iter().map(|r| r.1).collect();
-    if let Some((spec, sink)) = open(&o.trace_insn)? {
-        let mut t = InsnTracer::new(sink, o.trace_regs.clone()).window(o.from, o.to);
-        let extra = vec![
-            format!("picsim={}", crate::VERSION),
-            format!(
-                "clock: {} Hz, maze {}, seed {}, window {}..{}",
-                board.clock_hz, w.maze, w.seed, o.from, o.to
-            ),
-            "numbers are hexadecimal (CYCLE, PC, OP, registers); see docs/traces.md".to_string(),
-        ];
-        t.header(&w.firmware_name, &extra)
-            .map_err(|e| CliError::write(&spec, e))?;
-        probes.insn = Some((t, o.from, o.to));
-    }
+    probes.insn = insn_tracer(
+        &o.trace_insn,
+        &o.trace_regs,
+        (o.from, o.to),
+        &w.firmware_name,
+        format!(
+            "clock: {} Hz, maze {}, seed {}, window {}..{}",
+            board.clock_hz, w.maze, w.seed, o.from, o.to
+        ),
+    )?;
     Ok(probes)
 }
 
@@ -297,14 +331,7 @@ fn write_vcd(
             _ => None,
         })
         .collect();
-    let adc: Vec<(u64, u16)> = chip
-        .adc
-        .iter()
-        .filter_map(|(c, r)| match r {
-            ChipRecord::Adc { result, .. } => Some((*c, *result)),
-            _ => None,
-        })
-        .collect();
+    let adc = chip.adc_results();
     let reg_names: Vec<String> = vcd_regs.iter().map(|r| r.0.clone()).collect();
     let v = vcd_out::VcdInput {
         sensor: &sensor,
@@ -396,10 +423,7 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
     }
     let chip = sim.chip();
     let mut probes = chip.probes.borrow_mut();
-    if let (Some((t, _, _)), Some(spec)) = (probes.insn.take(), &o.trace_insn) {
-        let sink = t.finish().map_err(|e| CliError::write(spec, e))?;
-        sink.commit().map_err(|e| CliError::write(spec, e))?;
-    }
+    finish_insn_trace(&mut probes, &o.trace_insn)?;
     write_out(sinks.trace.take(), |sink| {
         let records = event_trace::chip_records(chip, &mut probes);
         let h = Header {
