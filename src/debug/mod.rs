@@ -279,89 +279,15 @@ impl Session {
                 }
                 self.sync_marks()
             }
-            Command::InfoBreakpoints => {
-                if self.points.is_empty() {
-                    out.push_str("No breakpoints or watchpoints.\n");
-                }
-                for p in &self.points {
-                    let _ = match p.what {
-                        Point::Break { addr, temporary } => writeln!(
-                            out,
-                            "{:<3} {:<10} 0x{addr:04X} {}{}  hits {}",
-                            p.id,
-                            if temporary { "tbreak" } else { "breakpoint" },
-                            p.loc,
-                            self.place(addr),
-                            p.hits
-                        ),
-                        Point::Watch(m) => writeln!(
-                            out,
-                            "{:<3} {:<10} 0x{:03X} {} {}{}  hits {}",
-                            p.id,
-                            "watch",
-                            m.addr,
-                            p.loc,
-                            kind_name(m.kind),
-                            m.equals
-                                .map(|v| format!(" if == 0x{v:02X}"))
-                                .unwrap_or_default(),
-                            p.hits
-                        ),
-                    };
-                }
-                Ok(())
-            }
-            Command::Watch { loc, kind, equals } => {
-                let addr = self.data_loc(&loc)?;
-                let equals = equals.map(|v| self.byte_value(&v, "watch")).transpose()?;
-                let mark = WatchMark { addr, kind, equals };
-                if !matches!(sfr::locate(addr), sfr::Location::Gpr(_)) {
-                    return Err(format!(
-                        "watch: {loc} (0x{addr:03X}) is not general purpose RAM: only RAM can be watched"
-                    ));
-                }
-                let id = self.add(Point::Watch(mark), &loc);
-                let _ = writeln!(
-                    out,
-                    "Watchpoint {id}: {loc} (0x{addr:03X}) {}",
-                    kind_name(kind)
-                );
-                self.sync_marks()
-            }
-            Command::Continue(n) => {
-                let mut stop = Stop::Done;
-                for _ in 0..n.max(1) {
-                    let limit = self.engine.cycle().saturating_add(self.run_limit);
-                    stop = self.engine.run(limit);
-                    if !matches!(stop, Stop::Breakpoint(_) | Stop::Watch(_)) {
-                        break;
-                    }
-                    self.count_hit(&stop);
-                    if n > 1 {
-                        self.drop_temporary(&stop);
-                    }
-                }
-                self.report(stop, out, "run limit (--run-limit) reached")
-            }
+            Command::InfoBreakpoints => self.info_breakpoints(out),
+            Command::Watch { loc, kind, equals } => self.watch(&loc, kind, equals, out),
+            Command::Continue(n) => self.continue_n(n, out),
             Command::Stepi(n) => {
                 let stop = self.engine.stepi(n);
                 self.count_hit(&stop);
                 self.report(stop, out, "")
             }
-            Command::Next => {
-                let pc = self.mcu().pc();
-                let call = matches!(
-                    decode(self.mcu().program_word(pc)),
-                    picsim_emulator::isa::Insn::Call { .. }
-                );
-                if !call {
-                    let stop = self.engine.stepi(1);
-                    self.count_hit(&stop);
-                    return self.report(stop, out, "");
-                }
-                let depth = self.mcu().stack_depth();
-                self.run_to_return(pc.wrapping_add(1) & 0x1FFF, depth, out)
-            }
+            Command::Next => self.next(out),
             Command::Finish => {
                 let depth = self.mcu().stack_depth();
                 if depth == 0 {
@@ -420,22 +346,7 @@ impl Session {
                 Ok(())
             }
             Command::Examine { count, unit, loc } => self.examine(count, unit, &loc, out),
-            Command::SetVar { loc, value } => {
-                let v = self.eval(&value)?;
-                let edit = match loc.to_ascii_uppercase().as_str() {
-                    "W" | "$W" => Edit::W(v as u8),
-                    "PC" | "$PC" => Edit::Pc(v as u16 & 0x1FFF),
-                    _ => {
-                        let a = self.data_loc(&loc)?;
-                        if v > 0xFF {
-                            return Err(format!("set var: {value} = {v} does not fit in a byte"));
-                        }
-                        Edit::Var(a, v as u8)
-                    }
-                };
-                self.edit(edit);
-                Ok(())
-            }
+            Command::SetVar { loc, value } => self.set_var(&loc, &value),
             Command::SetPin { pin, level } => {
                 let p = Pin::parse(&pin).ok_or_else(|| {
                     format!("set pin: '{pin}' is not a pin name (RA0..RA5, RB0..RB7, RC0..RC7, RD0..RD7, RE0..RE2)")
@@ -453,52 +364,13 @@ impl Session {
                 Ok(())
             }
             Command::List => self.list(out),
-            Command::InfoStack => {
-                let mcu = self.mcu();
-                let pc = mcu.pc();
-                let _ = writeln!(out, "#0  0x{pc:04X}{}", self.place(pc));
-                let (slots, sp) = (mcu.stack_slots(), mcu.stack_pointer());
-                for i in 0..mcu.stack_depth() {
-                    let a = slots[((sp + 7 - i) & 7) as usize];
-                    let _ = writeln!(out, "#{}  0x{a:04X}{}", i + 1, self.place(a));
-                }
-                Ok(())
-            }
+            Command::InfoStack => self.info_stack(out),
             Command::InfoDevices => {
                 self.devices(out);
                 Ok(())
             }
-            Command::Time => {
-                let mcu = self.mcu();
-                let c = mcu.cycle();
-                let us = |n: u64| mcu.cycles_to_seconds(n) * 1e6;
-                let sw = c.saturating_sub(self.previous_stop);
-                let _ = writeln!(
-                    out,
-                    "cycle {c}  time {:.3} us  stopwatch {sw} cycles ({:.3} us) since the previous stop",
-                    us(c),
-                    us(sw)
-                );
-                Ok(())
-            }
-            Command::Snapshot { save: true, file } => {
-                crate::state_file::save(
-                    &file,
-                    &self.image,
-                    self.mcu(),
-                    self.clock_hz,
-                    &self.board_name,
-                    self.edits.clone(),
-                    self.board_lines(),
-                )
-                .map_err(|e| format!("snapshot save: {e}"))?;
-                let _ = writeln!(
-                    out,
-                    "Saved the state at cycle {} to {file}",
-                    self.engine.cycle()
-                );
-                Ok(())
-            }
+            Command::Time => self.time(out),
+            Command::Snapshot { save: true, file } => self.save_snapshot(&file, out),
             Command::Snapshot { save: false, file } => self.restore(&file, out),
             Command::Dump => {
                 let mut buf = Vec::new();
@@ -513,6 +385,164 @@ impl Session {
             }
             Command::Quit => Ok(()),
         }
+    }
+
+    /// `info breakpoints`: every breakpoint and watchpoint with its hits.
+    fn info_breakpoints(&self, out: &mut String) -> CmdResult {
+        if self.points.is_empty() {
+            out.push_str("No breakpoints or watchpoints.\n");
+        }
+        for p in &self.points {
+            let _ = match p.what {
+                Point::Break { addr, temporary } => writeln!(
+                    out,
+                    "{:<3} {:<10} 0x{addr:04X} {}{}  hits {}",
+                    p.id,
+                    if temporary { "tbreak" } else { "breakpoint" },
+                    p.loc,
+                    self.place(addr),
+                    p.hits
+                ),
+                Point::Watch(m) => writeln!(
+                    out,
+                    "{:<3} {:<10} 0x{:03X} {} {}{}  hits {}",
+                    p.id,
+                    "watch",
+                    m.addr,
+                    p.loc,
+                    kind_name(m.kind),
+                    m.equals
+                        .map(|v| format!(" if == 0x{v:02X}"))
+                        .unwrap_or_default(),
+                    p.hits
+                ),
+            };
+        }
+        Ok(())
+    }
+
+    /// `watch`/`rwatch`/`awatch LOC [if == V]` on general purpose RAM.
+    fn watch(
+        &mut self,
+        loc: &str,
+        kind: WatchKind,
+        equals: Option<String>,
+        out: &mut String,
+    ) -> CmdResult {
+        let addr = self.data_loc(loc)?;
+        let equals = equals.map(|v| self.byte_value(&v, "watch")).transpose()?;
+        let mark = WatchMark { addr, kind, equals };
+        if !matches!(sfr::locate(addr), sfr::Location::Gpr(_)) {
+            return Err(format!(
+                "watch: {loc} (0x{addr:03X}) is not general purpose RAM: only RAM can be watched"
+            ));
+        }
+        let id = self.add(Point::Watch(mark), loc);
+        let _ = writeln!(
+            out,
+            "Watchpoint {id}: {loc} (0x{addr:03X}) {}",
+            kind_name(kind)
+        );
+        self.sync_marks()
+    }
+
+    /// `continue [N]`: run to the next stop, N times past breakpoints and watchpoints.
+    fn continue_n(&mut self, n: u64, out: &mut String) -> CmdResult {
+        let mut stop = Stop::Done;
+        for _ in 0..n.max(1) {
+            let limit = self.engine.cycle().saturating_add(self.run_limit);
+            stop = self.engine.run(limit);
+            if !matches!(stop, Stop::Breakpoint(_) | Stop::Watch(_)) {
+                break;
+            }
+            self.count_hit(&stop);
+            if n > 1 {
+                self.drop_temporary(&stop);
+            }
+        }
+        self.report(stop, out, "run limit (--run-limit) reached")
+    }
+
+    /// `next`: one instruction, a CALL with all it calls.
+    fn next(&mut self, out: &mut String) -> CmdResult {
+        let pc = self.mcu().pc();
+        let call = matches!(
+            decode(self.mcu().program_word(pc)),
+            picsim_emulator::isa::Insn::Call { .. }
+        );
+        if !call {
+            let stop = self.engine.stepi(1);
+            self.count_hit(&stop);
+            return self.report(stop, out, "");
+        }
+        let depth = self.mcu().stack_depth();
+        self.run_to_return(pc.wrapping_add(1) & 0x1FFF, depth, out)
+    }
+
+    /// `set var LOC = V` (`W`, `PC` or a data location).
+    fn set_var(&mut self, loc: &str, value: &str) -> CmdResult {
+        let v = self.eval(value)?;
+        let edit = match loc.to_ascii_uppercase().as_str() {
+            "W" | "$W" => Edit::W(v as u8),
+            "PC" | "$PC" => Edit::Pc(v as u16 & 0x1FFF),
+            _ => {
+                let a = self.data_loc(loc)?;
+                if v > 0xFF {
+                    return Err(format!("set var: {value} = {v} does not fit in a byte"));
+                }
+                Edit::Var(a, v as u8)
+            }
+        };
+        self.edit(edit);
+        Ok(())
+    }
+
+    /// `info stack`: the PC, then the return addresses, innermost first.
+    fn info_stack(&self, out: &mut String) -> CmdResult {
+        let mcu = self.mcu();
+        let pc = mcu.pc();
+        let _ = writeln!(out, "#0  0x{pc:04X}{}", self.place(pc));
+        let (slots, sp) = (mcu.stack_slots(), mcu.stack_pointer());
+        for i in 0..mcu.stack_depth() {
+            let a = slots[((sp + 7 - i) & 7) as usize];
+            let _ = writeln!(out, "#{}  0x{a:04X}{}", i + 1, self.place(a));
+        }
+        Ok(())
+    }
+
+    /// `time`: the cycle, the time and the stopwatch since the previous stop.
+    fn time(&self, out: &mut String) -> CmdResult {
+        let mcu = self.mcu();
+        let c = mcu.cycle();
+        let us = |n: u64| mcu.cycles_to_seconds(n) * 1e6;
+        let sw = c.saturating_sub(self.previous_stop);
+        let _ = writeln!(
+            out,
+            "cycle {c}  time {:.3} us  stopwatch {sw} cycles ({:.3} us) since the previous stop",
+            us(c),
+            us(sw)
+        );
+        Ok(())
+    }
+
+    /// `snapshot save FILE`: the present as a state file.
+    fn save_snapshot(&self, file: &str, out: &mut String) -> CmdResult {
+        crate::state_file::save(
+            file,
+            &self.image,
+            self.mcu(),
+            self.clock_hz,
+            &self.board_name,
+            self.edits.clone(),
+            self.board_lines(),
+        )
+        .map_err(|e| format!("snapshot save: {e}"))?;
+        let _ = writeln!(
+            out,
+            "Saved the state at cycle {} to {file}",
+            self.engine.cycle()
+        );
+        Ok(())
     }
 
     /// A hand change of the present: applied, remembered for state files,
