@@ -35,7 +35,7 @@
 //! # Legend: what leaves the fast path
 //! | macro / arm | leaves how | why |
 //! |---|---|---|
-//! | `ram!`, `fetch!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, `page!` | never | plain RAM, the program, PCLATH |
+//! | `ram!`, `fetch!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, `poll!`, `page!` | never | plain RAM, the program, PCLATH |
 //! | `rd!` on an SFR with a read handler | writes `pc` and the cycle only, reloads the window | a read changes neither W nor STATUS but may move an event (RCREG, PORTB) |
 //! | `store!` / `wr!` / `wr_flagged!` on an SFR (not STATUS) | `sync!` … `resync!` | the handler may jump (PCL), add a cycle, schedule an event |
 //! | CALL / RETURN / RETLW | a call to `push`/`pop` (no sync) | stack overflow/underflow warnings only |
@@ -110,6 +110,16 @@ fn copy_of(ops: &[Op], st: u8) -> &[Op; ops::BANK_STRIDE] {
 fn window(cycle: u64, next: u64) -> (u64, i64) {
     let left = next.saturating_sub(cycle).min(i64::MAX as u64);
     (cycle + left, left as i64)
+}
+
+/// How many turns of a spin loop (a fused pair whose GOTO jumps back to
+/// its first instruction, 3 cycles a turn) start inside a window with
+/// `left >= 2` cycles, each with its GOTO inside the window too: the first
+/// at `left`, the last at `left - 3 (n - 1) >= 2`. The window then has
+/// `left - 3 n` (-1, 0 or 1) cycles left, as after single turns.
+#[inline(always)]
+fn spin_turns(left: i64) -> i64 {
+    (left - 2) / 3 + 1
 }
 
 impl Mcu {
@@ -417,10 +427,15 @@ impl Mcu {
         // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
         // step when it starts inside the window and nothing watches single
         // instructions (an observer, a breakpoint on the GOTO); else the
-        // counter instruction runs alone. Evaluates to the cycles.
+        // counter instruction runs alone. A GOTO back to the counter (a
+        // spin loop: `$turns` is how many turns from the result `r` on
+        // still give a non-zero result) runs all its turns that start
+        // inside the window at once, unless the counters count them (the
+        // counter is plain storage: nothing else changes it before the
+        // window ends). Evaluates to the cycles.
         macro_rules! counted_loop {
-            ($k:expr, $r:expr) => {{
-                let r = $r;
+            ($k:expr, $v:expr, |$r:ident| $turns:expr, |$n:ident| $after:expr) => {{
+                let r = $v;
                 ram!($k) = r;
                 if r == 0 {
                     std::hint::cold_path();
@@ -432,8 +447,40 @@ impl Mcu {
                 } else {
                     // The GOTO (at `pc`) counts as the instruction it is.
                     counters!(|p| p.count_fused(pc as u16));
+                    let from = pc - 1;
                     pc = page!(fetch!(pc).k);
-                    3
+                    if !PROF && pc == from {
+                        let $r = r;
+                        let $n = spin_turns(left).min($turns);
+                        ram!($k) = $after;
+                        3 * $n
+                    } else {
+                        3
+                    }
+                }
+            }};
+        }
+        // BTFSC/BTFSS on plain storage + GOTO (`ops::fuse`), run like a
+        // counted loop: a GOTO back to the test (a flag poll) spins to the
+        // end of the window, since nothing changes the bit before then.
+        macro_rules! poll {
+            ($skip:expr) => {{
+                if $skip {
+                    std::hint::cold_path();
+                    counters!(|p| p.extra(at!(), 1));
+                    pc += 1;
+                    2
+                } else if O::ACTIVE || BRK || left < 2 {
+                    1
+                } else {
+                    counters!(|p| p.count_fused(pc as u16));
+                    let from = pc - 1;
+                    pc = page!(fetch!(pc).k);
+                    if !PROF && pc == from {
+                        3 * spin_turns(left)
+                    } else {
+                        3
+                    }
                 }
             }};
         }
@@ -551,8 +598,15 @@ impl Mcu {
                         ram!(k) = ram!(k).wrapping_sub(1);
                         left -= skip_if!(ram!(k) == 0);
                     }
-                    Kind::DecfszGoto => left -= counted_loop!(k, ram!(k).wrapping_sub(1)),
-                    Kind::IncfszGoto => left -= counted_loop!(k, ram!(k).wrapping_add(1)),
+                    Kind::DecfszGoto => {
+                        left -= counted_loop!(k, ram!(k).wrapping_sub(1), |r| i64::from(r), |n| r
+                            .wrapping_sub((n - 1) as u8))
+                    }
+                    Kind::IncfszGoto => {
+                        left -=
+                            counted_loop!(k, ram!(k).wrapping_add(1), |r| 256 - i64::from(r), |n| r
+                                .wrapping_add((n - 1) as u8))
+                    }
                     Kind::DecfszSW => left -= skip_s!(k, rd!(k).wrapping_sub(1), to_w),
                     Kind::DecfszSF => left -= skip_s!(k, rd!(k).wrapping_sub(1), wr),
                     Kind::IncfszBW => {
@@ -605,6 +659,8 @@ impl Mcu {
                     Kind::BtfscS => left -= skip_if!(rd!(k) & f == 0),
                     Kind::BtfssB => left -= skip_if!(ram!(k) & f != 0),
                     Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
+                    Kind::BtfscGoto => left -= poll!(ram!(k) & f == 0),
+                    Kind::BtfssGoto => left -= poll!(ram!(k) & f != 0),
                     Kind::BcfStatusBank => {
                         self.regs[ST] &= !(f);
                         code = copy_of(&ops, self.regs[ST]);

@@ -27,7 +27,15 @@
 //! loop of nearly every delay and counter) becomes one op, so the loop takes
 //! one dispatch per turn; the GOTO keeps its own op for jumps to it, and the
 //! hot loop runs the pair singly whenever single steps are observed or the
-//! window ends between them.
+//! window ends between them. A BTFSC/BTFSS on plain storage followed by a
+//! GOTO (flag polls, branches on a bit) is fused the same way.
+//!
+//! A fused pair whose GOTO jumps back to its first word is a spin loop: a
+//! delay loop counting a plain register down or up, or a poll of a bit of
+//! plain storage. Nothing but the loop itself changes that storage before
+//! the event window ends, so the hot loop runs every turn that starts in
+//! the window at once (`exec.rs`), unless the profile counters count the
+//! turns.
 //!
 //! STATUS bit operations on C, Z and RP1:RP0:IRP have kinds of their own,
 //! because the hot loop keeps C, DC and Z outside the STATUS register (see
@@ -151,6 +159,11 @@ pub(crate) enum Kind {
     /// the GOTO's.
     DecfszGoto,
     IncfszGoto,
+    /// BTFSC/BTFSS on plain storage whose next word is a GOTO (a flag poll
+    /// or a branch on a bit), run as one op (`fuse`); `f` = the bit mask,
+    /// `k` = the slot.
+    BtfscGoto,
+    BtfssGoto,
     /// A debugger breakpoint on this word (`debug.rs`): the hot loop stops
     /// before executing it; the word's own op comes back when the mark is
     /// removed. Takes no time.
@@ -202,14 +215,19 @@ pub(crate) fn rewrite_words(ops: &mut [Op], base: usize, words: &[u16], maps: &M
 }
 
 /// Fuse `ops[0]` with `ops[1]` when they are a counted loop's DECFSZ/INCFSZ
-/// f,F and GOTO, or undo that when they no longer are.
+/// f,F and GOTO, or a BTFSC/BTFSS on plain storage and GOTO, or undo that
+/// when they no longer are.
 pub(crate) fn fuse(ops: &mut [Op]) {
     let goto_next = ops[1].kind == Kind::Goto;
     ops[0].kind = match ops[0].kind {
         Kind::DecfszBF | Kind::DecfszGoto if goto_next => Kind::DecfszGoto,
         Kind::IncfszBF | Kind::IncfszGoto if goto_next => Kind::IncfszGoto,
+        Kind::BtfscB | Kind::BtfscGoto if goto_next => Kind::BtfscGoto,
+        Kind::BtfssB | Kind::BtfssGoto if goto_next => Kind::BtfssGoto,
         Kind::DecfszGoto => Kind::DecfszBF,
         Kind::IncfszGoto => Kind::IncfszBF,
+        Kind::BtfscGoto => Kind::BtfscB,
+        Kind::BtfssGoto => Kind::BtfssB,
         k => k,
     };
 }
@@ -395,6 +413,15 @@ mod tests {
         // A DECFSZ written in front of a GOTO fuses.
         rewrite_words(&mut ops, 2, &[0x0BA0], &maps);
         assert_eq!(ops[index(1, 2)].kind, Kind::DecfszGoto);
+        // BTFSC 0x20,1 / BTFSS 0x20,1 before a GOTO fuse; a BTFSC on an
+        // SFR with a read handler (TMR1L) does not.
+        rewrite_words(&mut ops, 5, &[0x18A0, 0x2805, 0x1CA0, 0x2805], &maps);
+        rewrite_words(&mut ops, 9, &[0x180E, 0x2809], &maps);
+        assert_eq!(ops[index(0, 5)].kind, Kind::BtfscGoto);
+        assert_eq!(ops[index(2, 7)].kind, Kind::BtfssGoto);
+        assert_eq!(ops[index(0, 9)].kind, Kind::BtfscS);
+        rewrite_words(&mut ops, 6, &[0x0000], &maps);
+        assert_eq!(ops[index(0, 5)].kind, Kind::BtfscB);
     }
 
     #[test]

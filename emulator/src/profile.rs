@@ -8,7 +8,7 @@
 //! - Every executed instruction adds 1 to its word's `count` and its cycles
 //!   (1 or 2; 2 for a skip that skipped, 3 for a PCL write's extra cycle
 //!   included) to `cycles`, in the plane of the routine *context* it ran in
-//!   (see below). A fused DECFSZ/INCFSZ + GOTO (`ops.rs`) counts as the two
+//!   (see below). A fused DECFSZ/INCFSZ/BTFSC/BTFSS + GOTO (`ops.rs`) counts as the two
 //!   instructions it is. Time the core spends asleep is added to the SLEEP
 //!   word's `cycles` (not its `count`); so is a program-memory access's
 //!   core stall to the BSF that started it.
@@ -332,7 +332,7 @@ impl Profile {
         self.marks[at as usize & (WORDS - 1)] != 0
     }
 
-    /// The counted GOTO of a fused counted loop (`ops::fuse`) at `at`.
+    /// The GOTO of a fused pair (`ops::fuse`) at `at`.
     #[inline(always)]
     pub(crate) fn count_fused(&mut self, at: u16) {
         self.active[at as usize & (WORDS - 1)].count += 1;

@@ -13,7 +13,7 @@
 mod util;
 
 use picsim_emulator::isa::Insn::{self, *};
-use picsim_emulator::Mcu;
+use picsim_emulator::{Mcu, StopReason};
 use proptest::prelude::*;
 use util::*;
 
@@ -327,5 +327,134 @@ proptest! {
             prop_assert_eq!((o[a].count, o[a].cycles), (truth.counts[a], truth.cycles[a]), "word {:#x} vs the steps", a);
         }
         prop_assert_eq!(observed.profile().unwrap().ack_cycles().1, truth.acks);
+    }
+}
+
+/// Spin loops and flag polls (`ops::fuse`, `exec.rs`): DECFSZ/INCFSZ f,F +
+/// GOTO back to itself with the counter at `dec`/`inc`, a BTFSS/BTFSC +
+/// GOTO back to itself on bit `b` of the ISR's tick counter (0x7F), a
+/// BTFSC + GOTO forward, and with GIE off a poll of T0IF, which only the
+/// TMR0 event raises. The fast path runs all the turns of such a loop that
+/// start in the event window at once.
+fn spin_body(dec: u8, inc: u8, b: u8) -> Vec<Insn> {
+    let top = BODY + 6;
+    vec![
+        Movlw { k: dec },
+        Movwf { f: 0x21 },
+        Decfsz { f: 0x21, d: F }, // top + 2
+        Goto { k: top + 2 },
+        Movlw { k: inc },
+        Movwf { f: 0x22 },
+        Incfsz { f: 0x22, d: F }, // top + 6
+        Goto { k: top + 6 },
+        Btfss { f: 0x7F, b }, // top + 8: wait for bit b of the ticks set
+        Goto { k: top + 8 },
+        Btfsc { f: 0x7F, b }, // top + 10: then clear
+        Goto { k: top + 10 },
+        Btfss { f: 0x22, b: 0 }, // top + 12: clear (INCFSZ ended at 0)
+        Goto { k: top + 14 },
+        Bcf { f: 0x0B, b: 7 },   // GIE off: poll T0IF
+        Btfss { f: 0x0B, b: 2 }, // top + 15
+        Goto { k: top + 15 },
+        Bcf { f: 0x0B, b: 2 },
+        Incf { f: 0x23, d: F },
+        Bsf { f: 0x0B, b: 7 },
+    ]
+}
+
+/// The state of [`state`] plus the ticks and INTCON.
+fn spin_state(m: &Mcu) -> (u64, u16, u8, u8, u8, u8, Vec<u8>, u8, u8) {
+    let (c, pc, w, st, fsr, depth, ram) = state(m);
+    (
+        c,
+        pc,
+        w,
+        st,
+        fsr,
+        depth,
+        ram,
+        m.peek(0x7F),
+        m.peek(addr::INTCON),
+    )
+}
+
+#[test]
+fn spin_loops_and_polls_stop_like_single_steps() {
+    // Stopped at every cycle: the TMR0 interrupt lands inside the spins and
+    // polls, and the window ends on every turn's first and second cycle.
+    let body = spin_body(0, 0xF0, 1);
+    let (mut fast, mut observed) = chips(&body);
+    let mut seen = Count::default();
+    for limit in 1..4000 {
+        fast.run_until(limit);
+        observed.run_until_with(limit, &mut seen);
+        assert_eq!(spin_state(&fast), spin_state(&observed), "at limit {limit}");
+    }
+    assert!(seen.irqs >= 8, "the interrupt must land inside the loops");
+    assert!(fast.peek(0x23) >= 1, "the T0IF poll must have ended");
+    // One long run against single steps.
+    let (mut fast, mut observed) = chips(&body);
+    fast.run_until(200_000);
+    observed.run_until_with(200_000, &mut Count::default());
+    assert_eq!(spin_state(&fast), spin_state(&observed));
+    // A breakpoint mark on a poll's GOTO and on a spin's GOTO stops there
+    // (the pair is unfused); the counter has turned once.
+    let top = BODY + 6;
+    let (mut m, _) = chips(&body);
+    m.set_break_marks(&[top + 3]);
+    assert_eq!(m.run_until(10_000), StopReason::Breakpoint(top + 3));
+    assert_eq!(m.peek(0x21), 0xFF);
+    let (mut m, _) = chips(&body);
+    m.set_break_marks(&[top + 11]);
+    assert_eq!(m.run_until(10_000), StopReason::Breakpoint(top + 11));
+    assert_eq!(m.peek(0x7F) & 2, 2);
+}
+
+#[test]
+fn spin_loops_and_polls_keep_the_counters() {
+    // With the counters attached the spins run turn by turn: every word's
+    // executions and cycles are the observed ones.
+    let (mut fast, mut observed) = chips(&spin_body(3, 0xFE, 0));
+    fast.enable_profile();
+    observed.enable_profile();
+    let mut truth = PerWord::default();
+    for limit in [100u64, 777, 3000, 9000] {
+        fast.run_until(limit);
+        observed.run_until_with(limit, &mut truth);
+    }
+    let (f, o) = (
+        fast.profile().unwrap().flat(),
+        observed.profile().unwrap().flat(),
+    );
+    assert_eq!(fast.cycle(), observed.cycle());
+    for a in 0..0x2000usize {
+        assert_eq!(
+            (f[a].count, f[a].cycles),
+            (o[a].count, o[a].cycles),
+            "word {a:#x}"
+        );
+        assert_eq!(o[a].count, truth.counts[a], "word {a:#x} vs the steps");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Any counter start values and polled bit, stopped at irregular
+    /// limits: the fast path ends where single steps do.
+    #[test]
+    fn spin_loops_and_polls_agree_with_single_steps(
+        dec in any::<u8>(),
+        inc in any::<u8>(),
+        b in 0u8..3,
+        strides in proptest::collection::vec(1u64..700, 40),
+    ) {
+        let (mut fast, mut observed) = chips(&spin_body(dec, inc, b));
+        let mut limit = 0;
+        for s in strides {
+            limit += s;
+            fast.run_until(limit);
+            observed.run_until_with(limit, &mut Count::default());
+            prop_assert_eq!(spin_state(&fast), spin_state(&observed), "at limit {}", limit);
+        }
     }
 }
