@@ -87,7 +87,12 @@ impl Mcu {
 
     /// Instruction cycles of one 12-TAD conversion at the current settings.
     pub(crate) fn adc_conversion_cycles(&self) -> u64 {
-        match self.adc_tad_tosc() {
+        self.conversion_cycles(self.adc_tad_tosc())
+    }
+
+    /// [`Mcu::adc_conversion_cycles`] for TAD = `tad` ([`Mcu::adc_tad_tosc`]).
+    fn conversion_cycles(&self, tad: Option<u64>) -> u64 {
+        match tad {
             Some(tosc) => 12 * tosc / 4,
             None => {
                 let cps = self.cycles_per_second();
@@ -150,7 +155,8 @@ impl Mcu {
                 elapsed_cycles: elapsed,
             });
         }
-        let tad_ns = match self.adc_tad_tosc() {
+        let tad = self.adc_tad_tosc();
+        let tad_ns = match tad {
             Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
             None => RC_TAD_NS as u32,
         };
@@ -162,8 +168,8 @@ impl Mcu {
         self.p.adc.vref = self.adc_vrefs();
         // Param. 134: with the RC clock one Tcy passes before the A/D clock
         // starts.
-        let start = now + u64::from(self.adc_tad_tosc().is_none());
-        let done = start + self.adc_conversion_cycles();
+        let start = now + u64::from(tad.is_none());
+        let done = start + self.conversion_cycles(tad);
         self.schedule(Event::AdcDone, done);
     }
 
