@@ -263,6 +263,9 @@ pub struct Mcu {
     pub(crate) depth: u8,
     pub(crate) limit: u64,
     pub(crate) deadlines: [u64; EVENT_COUNT],
+    /// Bit `i` set when `deadlines[i]` may be scheduled (clear: it is
+    /// `u64::MAX`), so the slow path scans only the armed events.
+    pub(crate) armed: u32,
     /// Earliest instruction boundary at which a pending interrupt is taken.
     pub(crate) irq_at: u64,
     pub(crate) asleep: bool,
@@ -339,6 +342,7 @@ impl Mcu {
             depth: 0,
             limit: 0,
             deadlines: [u64::MAX; EVENT_COUNT],
+            armed: 0,
             irq_at: u64::MAX,
             asleep: false,
             pin_stop: false,
@@ -410,6 +414,7 @@ impl Mcu {
         self.asleep = false;
         self.irq_at = u64::MAX;
         self.deadlines = [u64::MAX; EVENT_COUNT];
+        self.armed = 0;
         self.periph_reset(kind);
         self.next_event = self.cycle;
         if let Some(p) = self.prof.as_deref_mut() {

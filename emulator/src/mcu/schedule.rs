@@ -2,7 +2,7 @@
 //! loop (`exec.rs`), and the peripheral events scheduled by cycle.
 
 use super::{intcon, Mcu, NoObserver, Observer, Step, StopReason};
-use crate::periph::Event;
+use crate::periph::{Event, EVENT_COUNT};
 use crate::sfr::addr;
 
 impl Mcu {
@@ -157,9 +157,7 @@ impl Mcu {
 
     pub(crate) fn recompute_next_event(&mut self) {
         let mut n = self.limit.min(self.irq_at);
-        for &d in &self.deadlines {
-            n = n.min(d);
-        }
+        n = n.min(self.earliest_deadline().1);
         n = n.min(self.lazy_stop);
         if self.pin_stop || self.marks.watch_stop {
             n = self.cycle;
@@ -167,9 +165,31 @@ impl Mcu {
         self.next_event = n;
     }
 
+    /// The earliest scheduled event `(index, cycle)`: the lowest index
+    /// among equal cycles; `(0, u64::MAX)` when none is.
+    #[inline(always)]
+    fn earliest_deadline(&self) -> (usize, u64) {
+        const _: () = assert!(EVENT_COUNT <= 32, "one bit of `armed` per event");
+        debug_assert!(
+            (0..EVENT_COUNT).all(|e| self.armed & (1 << e) != 0 || self.deadlines[e] == u64::MAX)
+        );
+        let (mut i, mut at) = (0, u64::MAX);
+        let mut armed = self.armed;
+        while armed != 0 {
+            let j = armed.trailing_zeros() as usize;
+            armed &= armed - 1;
+            let d = self.deadlines[j];
+            if d < at {
+                (i, at) = (j, d);
+            }
+        }
+        (i, at)
+    }
+
     /// Schedule `event` at `cycle` (replacing an earlier schedule).
     pub(crate) fn schedule(&mut self, event: Event, cycle: u64) {
         self.deadlines[event as usize] = cycle;
+        self.armed |= 1 << event as u32;
         if cycle < self.next_event {
             self.next_event = cycle;
         }
@@ -178,18 +198,20 @@ impl Mcu {
     /// Cancel `event`.
     pub(crate) fn cancel(&mut self, event: Event) {
         self.deadlines[event as usize] = u64::MAX;
+        self.armed &= !(1 << event as u32);
     }
 
+    /// Service every event due at the current cycle, earliest first (the
+    /// lowest index among equal cycles); an event's handler may schedule
+    /// another, due at once.
     pub(crate) fn service_due_events(&mut self) {
         loop {
-            let mut due = None;
-            for (i, &d) in self.deadlines.iter().enumerate() {
-                if d <= self.cycle && due.is_none_or(|(_, dd)| d < dd) {
-                    due = Some((i, d));
-                }
+            let (i, at) = self.earliest_deadline();
+            if at > self.cycle {
+                break;
             }
-            let Some((i, at)) = due else { break };
             self.deadlines[i] = u64::MAX;
+            self.armed &= !(1 << i);
             self.service_event(Event::ALL[i], at);
         }
     }

@@ -85,12 +85,8 @@ impl Mcu {
         }
     }
 
-    /// Instruction cycles of one 12-TAD conversion at the current settings.
-    pub(crate) fn adc_conversion_cycles(&self) -> u64 {
-        self.conversion_cycles(self.adc_tad_tosc())
-    }
-
-    /// [`Mcu::adc_conversion_cycles`] for TAD = `tad` ([`Mcu::adc_tad_tosc`]).
+    /// Instruction cycles of one 12-TAD conversion with TAD = `tad`
+    /// ([`Mcu::adc_tad_tosc`]).
     fn conversion_cycles(&self, tad: Option<u64>) -> u64 {
         match tad {
             Some(tosc) => 12 * tosc / 4,
