@@ -422,7 +422,9 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
          the maze image runs on gpsim's bare chip, without the world):"
     )?;
     // (The firmware row is the maze row's image on the bare chip: one gpsim
-    // measurement of that image is enough.)
+    // measurement of that image serves both rows, and the firmware row's
+    // ratio is the like-for-like one.)
+    let mut maze_rate = None;
     for r in rows.iter().filter(|r| r.name != "firmware") {
         // gpsim is slower: a tenth of picsim's cycles (at least 20 M, about
         // half a second, so 10 ms CPU ticks are a few per cent) keeps the
@@ -437,9 +439,21 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
                     rate / 1e6,
                     ours / rate
                 )?;
+                if r.name == "maze" {
+                    maze_rate = Some(rate);
+                }
             }
             Err(e) => outln!("{:<11} gpsim failed: {e}", r.name)?,
         }
+    }
+    if let (Some(rate), Some(r)) = (maze_rate, rows.iter().find(|r| r.name == "firmware")) {
+        let ours = r.cycles as f64 / r.took.time();
+        outln!(
+            "{:<11} gpsim {:>8.1} M/s   picsim/gpsim = {:.1}x  (the maze row's gpsim run; both bare chips)",
+            r.name,
+            rate / 1e6,
+            ours / rate
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -122,6 +122,19 @@ fn spin_turns(left: i64) -> i64 {
     (left - 2) / 3 + 1
 }
 
+/// The turns of a DECFSZ spin loop from a non-zero result `r` on whose
+/// result is not zero (`r`, `r - 1`, ..., 1).
+#[inline(always)]
+fn turns_down(r: u8) -> i64 {
+    i64::from(r)
+}
+
+/// The same for INCFSZ (`r`, `r + 1`, ..., 0xFF).
+#[inline(always)]
+fn turns_up(r: u8) -> i64 {
+    256 - i64::from(r)
+}
+
 impl Mcu {
     /// Run instructions until `self.next_event` (or a breakpoint when `BRK`).
     /// Returns `true` when it stopped at the breakpoint. With `PROF` every
@@ -427,15 +440,16 @@ impl Mcu {
         // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
         // step when it starts inside the window and nothing watches single
         // instructions (an observer, a breakpoint on the GOTO); else the
-        // counter instruction runs alone. A GOTO back to the counter (a
-        // spin loop: `$turns` is how many turns from the result `r` on
-        // still give a non-zero result) runs all its turns that start
-        // inside the window at once, unless the counters count them (the
-        // counter is plain storage: nothing else changes it before the
-        // window ends). Evaluates to the cycles.
+        // counter instruction runs alone (`$step`: the counter's
+        // `wrapping_sub` or `wrapping_add`). A GOTO back to the counter (a
+        // spin loop; `$turns`: how many turns from a result on still give a
+        // non-zero result) runs all its turns that start inside the window
+        // at once, unless the counters count them (the counter is plain
+        // storage: nothing else changes it before the window ends).
+        // Evaluates to the cycles.
         macro_rules! counted_loop {
-            ($k:expr, $v:expr, |$r:ident| $turns:expr, |$n:ident| $after:expr) => {{
-                let r = $v;
+            ($k:expr, $step:ident, $turns:ident) => {{
+                let r = ram!($k).$step(1);
                 ram!($k) = r;
                 if r == 0 {
                     std::hint::cold_path();
@@ -450,10 +464,9 @@ impl Mcu {
                     let from = pc - 1;
                     pc = page!(fetch!(pc).k);
                     if !PROF && pc == from {
-                        let $r = r;
-                        let $n = spin_turns(left).min($turns);
-                        ram!($k) = $after;
-                        3 * $n
+                        let n = spin_turns(left).min($turns(r));
+                        ram!($k) = r.$step((n - 1) as u8);
+                        3 * n
                     } else {
                         3
                     }
@@ -598,15 +611,8 @@ impl Mcu {
                         ram!(k) = ram!(k).wrapping_sub(1);
                         left -= skip_if!(ram!(k) == 0);
                     }
-                    Kind::DecfszGoto => {
-                        left -= counted_loop!(k, ram!(k).wrapping_sub(1), |r| i64::from(r), |n| r
-                            .wrapping_sub((n - 1) as u8))
-                    }
-                    Kind::IncfszGoto => {
-                        left -=
-                            counted_loop!(k, ram!(k).wrapping_add(1), |r| 256 - i64::from(r), |n| r
-                                .wrapping_add((n - 1) as u8))
-                    }
+                    Kind::DecfszGoto => left -= counted_loop!(k, wrapping_sub, turns_down),
+                    Kind::IncfszGoto => left -= counted_loop!(k, wrapping_add, turns_up),
                     Kind::DecfszSW => left -= skip_s!(k, rd!(k).wrapping_sub(1), to_w),
                     Kind::DecfszSF => left -= skip_s!(k, rd!(k).wrapping_sub(1), wr),
                     Kind::IncfszBW => {
