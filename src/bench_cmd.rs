@@ -71,6 +71,9 @@ pub struct BenchArgs {
 struct Took {
     wall: f64,
     cpu: Option<f64>,
+    /// `cpu` is counted in 10 ms clock ticks (/proc, for gpsim's process),
+    /// not by the thread's nanosecond clock.
+    ticks: bool,
 }
 
 impl Took {
@@ -81,17 +84,18 @@ impl Took {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 _ => None,
             },
+            ticks: self.ticks || o.ticks,
         }
     }
 
-    /// CPU time when known and long enough to be read from 10 ms clock
-    /// ticks to a few per cent, else wall time.
+    /// CPU time when known and, counted in clock ticks, long enough to be
+    /// read to a few per cent; else wall time.
     fn time(&self) -> f64 {
         self.cpu_long().unwrap_or(self.wall)
     }
 
     fn cpu_long(&self) -> Option<f64> {
-        self.cpu.filter(|c| *c >= MIN_CPU_S)
+        self.cpu.filter(|c| !self.ticks || *c >= MIN_CPU_S)
     }
 }
 
@@ -118,17 +122,28 @@ fn thread_time<T>(f: impl FnOnce() -> T) -> (T, f64) {
     (r, t.elapsed().as_secs_f64())
 }
 
+/// `f()` timed by the wall clock and by CPU time: this thread's (the
+/// emulator runs on it), or with `children` the user+sys of the child
+/// processes waited for meanwhile (gpsim).
 fn measure<T>(f: impl FnOnce() -> T, children: bool) -> (T, Took) {
     let c0 = cpu_times();
     let t = Instant::now();
-    let r = f();
+    let (r, thread) = thread_time(f);
     let wall = t.elapsed().as_secs_f64();
     let c1 = cpu_times();
-    let cpu = match (c0, c1) {
-        (Some(a), Some(b)) => Some(if children { b.1 - a.1 } else { b.0 - a.0 }),
-        _ => None,
+    let cpu = if children {
+        c0.zip(c1).map(|(a, b)| b.1 - a.1)
+    } else {
+        Some(thread)
     };
-    (r, Took { wall, cpu })
+    (
+        r,
+        Took {
+            wall,
+            cpu,
+            ticks: children,
+        },
+    )
 }
 
 fn bare(image: &Image, cycles: u64, repeat: u32) -> (u64, Took) {
@@ -369,7 +384,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
     let gpsim = !a.no_gpsim && gpsim_available(&a.gpsim);
     outln!(
         "picsim bench: emulated instruction cycles per second (best of {}; \
-         cpu = user+sys of this process)",
+         cpu = CPU time of the emulating thread)",
         a.repeat.max(1)
     )?;
     for r in &rows {
