@@ -95,7 +95,8 @@ impl Took {
     }
 
     fn cpu_long(&self) -> Option<f64> {
-        self.cpu.filter(|c| !self.ticks || *c >= MIN_CPU_S)
+        self.cpu
+            .filter(|c| *c > 0.0 && (!self.ticks || *c >= MIN_CPU_S))
     }
 }
 

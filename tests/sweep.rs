@@ -201,9 +201,11 @@ fn bench_prints_its_rows() {
         "--no-gpsim",
     ]);
     for row in ["loop.asm ", "periph.asm ", "maze ", "firmware "] {
+        // The CPU figure too: the emulating thread's clock measures even
+        // these short runs.
         assert!(
             out.lines()
-                .any(|l| l.starts_with(row) && l.contains("M/s wall")),
+                .any(|l| l.starts_with(row) && l.contains("M/s wall") && l.contains("M/s cpu")),
             "no {row} row:\n{out}"
         );
     }
