@@ -35,7 +35,7 @@
 //! # Legend: what leaves the fast path
 //! | macro / arm | leaves how | why |
 //! |---|---|---|
-//! | `ram!`, `fetch!`, `page!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, the class B forms of `operand!`/`result!`/`z_op!`/`cz_op!`/`c_op!`, the wrap entries (`Kind::Wrap`) | never | plain RAM, the program, PCLATH |
+//! | `ram!`, `fetch!`, `page!`, `skip_if!`, `skip_on_flag!`, `counted_loop!`, `poll!`, the class B forms of `operand!`/`result!`/`z_op!`/`cz_op!`/`c_op!`, the wrap entries (`Kind::Wrap`) | never | plain RAM, the program, PCLATH |
 //! | `rd!` (the class S `operand!`) on an SFR with a read handler | writes `pc` and the cycle only, reloads the window | a read changes neither W nor STATUS but may move an event (RCREG, PORTB) |
 //! | `store!` / `wr!` / `wr_flagged!` (the class S `result!`) / `skip_s!` on an SFR (not STATUS) | `sync!` … `resync!` | the handler may jump (PCL), add a cycle, schedule an event |
 //! | CALL / RETURN / RETLW | a call to `push`/`pop` (no sync) | stack overflow/underflow warnings only (`mcu/stack.rs`) |
@@ -110,6 +110,29 @@ fn copy_of(ops: &[Op], st: u8) -> &[Op; ops::BANK_STRIDE] {
 fn window(cycle: u64, next: u64) -> (u64, i64) {
     let left = next.saturating_sub(cycle).min(i64::MAX as u64);
     (cycle + left, left as i64)
+}
+
+/// How many turns of a spin loop (a fused pair whose GOTO jumps back to
+/// its first instruction, 3 cycles a turn) start inside a window with
+/// `left >= 2` cycles, each with its GOTO inside the window too: the first
+/// at `left`, the last at `left - 3 (n - 1) >= 2`. The window then has
+/// `left - 3 n` (-1, 0 or 1) cycles left, as after single turns.
+#[inline(always)]
+fn spin_turns(left: i64) -> i64 {
+    (left - 2) / 3 + 1
+}
+
+/// The turns of a DECFSZ spin loop from a non-zero result `r` on whose
+/// result is not zero (`r`, `r - 1`, ..., 1).
+#[inline(always)]
+fn turns_down(r: u8) -> i64 {
+    i64::from(r)
+}
+
+/// The same for INCFSZ (`r`, `r + 1`, ..., 0xFF).
+#[inline(always)]
+fn turns_up(r: u8) -> i64 {
+    256 - i64::from(r)
 }
 
 impl Mcu {
@@ -418,10 +441,16 @@ impl Mcu {
         // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
         // step when it starts inside the window and nothing watches single
         // instructions (an observer, a breakpoint on the GOTO); else the
-        // counter instruction runs alone. Evaluates to the cycles.
+        // counter instruction runs alone (`$step`: the counter's
+        // `wrapping_sub` or `wrapping_add`). A GOTO back to the counter (a
+        // spin loop; `$turns`: how many turns from a result on still give a
+        // non-zero result) runs all its turns that start inside the window
+        // at once, unless the counters count them (the counter is plain
+        // storage: nothing else changes it before the window ends).
+        // Evaluates to the cycles.
         macro_rules! counted_loop {
-            ($k:expr, $r:expr) => {{
-                let r = $r;
+            ($k:expr, $step:ident, $turns:ident) => {{
+                let r = ram!($k).$step(1);
                 ram!($k) = r;
                 if r == 0 {
                     std::hint::cold_path();
@@ -433,8 +462,39 @@ impl Mcu {
                 } else {
                     // The GOTO (at `pc`) counts as the instruction it is.
                     counters!(|p| p.count_fused(pc as u16));
+                    let from = pc - 1;
                     pc = page!(fetch!(pc).k);
-                    3
+                    if !PROF && pc == from {
+                        let n = spin_turns(left).min($turns(r));
+                        ram!($k) = r.$step((n - 1) as u8);
+                        3 * n
+                    } else {
+                        3
+                    }
+                }
+            }};
+        }
+        // BTFSC/BTFSS on plain storage + GOTO (`ops::fuse`), run like a
+        // counted loop: a GOTO back to the test (a flag poll) spins to the
+        // end of the window, since nothing changes the bit before then.
+        macro_rules! poll {
+            ($skip:expr) => {{
+                if $skip {
+                    std::hint::cold_path();
+                    counters!(|p| p.extra(at!(), 1));
+                    pc += 1;
+                    2
+                } else if O::ACTIVE || BRK || left < 2 {
+                    1
+                } else {
+                    counters!(|p| p.count_fused(pc as u16));
+                    let from = pc - 1;
+                    pc = page!(fetch!(pc).k);
+                    if !PROF && pc == from {
+                        3 * spin_turns(left)
+                    } else {
+                        3
+                    }
                 }
             }};
         }
@@ -552,8 +612,8 @@ impl Mcu {
                         ram!(k) = ram!(k).wrapping_sub(1);
                         left -= skip_if!(ram!(k) == 0);
                     }
-                    Kind::DecfszGoto => left -= counted_loop!(k, ram!(k).wrapping_sub(1)),
-                    Kind::IncfszGoto => left -= counted_loop!(k, ram!(k).wrapping_add(1)),
+                    Kind::DecfszGoto => left -= counted_loop!(k, wrapping_sub, turns_down),
+                    Kind::IncfszGoto => left -= counted_loop!(k, wrapping_add, turns_up),
                     Kind::DecfszSW => left -= skip_s!(k, rd!(k).wrapping_sub(1), to_w),
                     Kind::DecfszSF => left -= skip_s!(k, rd!(k).wrapping_sub(1), wr),
                     Kind::IncfszBW => {
@@ -606,6 +666,8 @@ impl Mcu {
                     Kind::BtfscS => left -= skip_if!(rd!(k) & f == 0),
                     Kind::BtfssB => left -= skip_if!(ram!(k) & f != 0),
                     Kind::BtfssS => left -= skip_if!(rd!(k) & f != 0),
+                    Kind::BtfscGoto => left -= poll!(ram!(k) & f == 0),
+                    Kind::BtfssGoto => left -= poll!(ram!(k) & f != 0),
                     Kind::BcfStatusBank => {
                         self.regs[ST] &= !(f);
                         code = copy_of(&ops, self.regs[ST]);
