@@ -3,8 +3,10 @@
 //!
 //! - `insns`: each instruction's result, destination, flags, PC and cycles;
 //! - `words`: every one of the 16,384 program words;
-//! - `props`, `model`: properties against arithmetic models, random programs
-//!   against a reference model with banks and indirect addressing;
+//! - `props`, `model`: properties against arithmetic models; random programs
+//!   against the one reference model of the core (`model::Model`: banks,
+//!   indirect addressing), bank 0 with every ALU instruction in `props`,
+//!   banks and INDF in `model`;
 //! - `fast_path`: the hot loop's cached state, observed and not;
 //! - `reset`: the SFR reset values; `hazards`: firmware hazard warnings;
 //! - `profile`: the hot loop's coverage and profile counters.

@@ -16,16 +16,23 @@ const FSRS: [u8; 12] = [
     0x20, 0x21, 0x22, 0x23, 0xA0, 0xA1, 0xA2, 0xA3, 0x70, 0x71, 0xF0, 0xF1,
 ];
 
+/// The reference model of the core, written from Table 15-2 without the
+/// emulator's tricks (no predecoding, flags as booleans, its own address
+/// decode): banks 0/1 through RP0, common RAM 0x70-0x7F in both, INDF
+/// through FSR, STATUS and FSR as registers. Every instruction of the
+/// random programs here and in `props.rs`; one cycle, two for a skip that
+/// skips.
 #[derive(Clone, Debug)]
-struct Model {
-    w: u8,
-    mem: [u8; 512],
-    c: bool,
-    dc: bool,
-    z: bool,
-    rp0: bool,
-    fsr: u8,
-    pc: u16,
+pub(crate) struct Model {
+    pub w: u8,
+    /// Data memory by canonical address (common RAM at 0x70-0x7F).
+    pub mem: [u8; 512],
+    pub c: bool,
+    pub dc: bool,
+    pub z: bool,
+    pub rp0: bool,
+    pub fsr: u8,
+    pub pc: u16,
 }
 
 /// The model's own address decode (common RAM folding).
@@ -38,6 +45,20 @@ fn canon(a: u16) -> u16 {
 }
 
 impl Model {
+    /// W = `w`, C/DC/Z from the low bits of `flags`, bank `rp0`, FSR
+    /// `fsr`, PC 0, memory cleared.
+    pub fn new(w: u8, flags: u8, rp0: bool, fsr: u8) -> Model {
+        Model {
+            w,
+            mem: [0; 512],
+            c: flags & C != 0,
+            dc: flags & DC != 0,
+            z: flags & Z != 0,
+            rp0,
+            fsr,
+            pc: 0,
+        }
+    }
     fn addr(&self, f: u8) -> u16 {
         let a = if f == 0 {
             self.fsr as u16
@@ -46,8 +67,12 @@ impl Model {
         };
         canon(a)
     }
-    fn status(&self) -> u8 {
+    pub fn status(&self) -> u8 {
         TOPD | (self.rp0 as u8) << 5 | (self.z as u8) << 2 | (self.dc as u8) << 1 | self.c as u8
+    }
+    /// Memory at file address `f` of the current bank (canonical).
+    pub fn at(&self, f: u16) -> u8 {
+        self.mem[canon(f) as usize]
     }
     fn rd(&self, f: u8) -> u8 {
         match f {
@@ -77,6 +102,7 @@ impl Model {
             Dest::F => self.wr(f, v),
         }
     }
+    /// `a + b + cin` with C, DC and Z (a subtraction is `a + !b + 1`).
     fn add(&mut self, a: u8, b: u8, cin: u16) -> u8 {
         let s = a as u16 + b as u16 + cin;
         self.c = s > 0xFF;
@@ -85,8 +111,13 @@ impl Model {
         self.z = r == 0;
         r
     }
+    /// A result that sets Z only.
+    fn z_only(&mut self, f: u8, d: Dest, r: u8) {
+        self.z = r == 0;
+        self.put(f, d, r);
+    }
     /// One instruction; its cycles.
-    fn exec(&mut self, insn: Insn) -> u64 {
+    pub fn exec(&mut self, insn: Insn) -> u64 {
         self.pc += 1;
         let mut skip = false;
         match insn {
@@ -102,21 +133,17 @@ impl Model {
             }
             Addlw { k } => self.w = self.add(self.w, k, 0),
             Sublw { k } => self.w = self.add(k, !self.w, 1),
-            Xorwf { f, d } => {
-                let r = self.rd(f) ^ self.w;
-                self.z = r == 0;
-                self.put(f, d, r);
-            }
-            Incf { f, d } => {
-                let r = self.rd(f).wrapping_add(1);
-                self.z = r == 0;
-                self.put(f, d, r);
-            }
-            Movf { f, d } => {
-                let r = self.rd(f);
-                self.z = r == 0;
-                self.put(f, d, r);
-            }
+            Andwf { f, d } => self.z_only(f, d, self.rd(f) & self.w),
+            Iorwf { f, d } => self.z_only(f, d, self.rd(f) | self.w),
+            Xorwf { f, d } => self.z_only(f, d, self.rd(f) ^ self.w),
+            Comf { f, d } => self.z_only(f, d, !self.rd(f)),
+            Incf { f, d } => self.z_only(f, d, self.rd(f).wrapping_add(1)),
+            Decf { f, d } => self.z_only(f, d, self.rd(f).wrapping_sub(1)),
+            Movf { f, d } => self.z_only(f, d, self.rd(f)),
+            Andlw { k } => self.z_only(0, Dest::W, self.w & k),
+            Iorlw { k } => self.z_only(0, Dest::W, self.w | k),
+            Xorlw { k } => self.z_only(0, Dest::W, self.w ^ k),
+            Clrw => self.z_only(0, Dest::W, 0),
             Clrf { f } => {
                 self.wr(f, 0);
                 self.z = true;
@@ -125,6 +152,12 @@ impl Model {
                 let a = self.rd(f);
                 let r = a << 1 | self.c as u8;
                 self.c = a & 0x80 != 0;
+                self.put(f, d, r);
+            }
+            Rrf { f, d } => {
+                let a = self.rd(f);
+                let r = a >> 1 | (self.c as u8) << 7;
+                self.c = a & 1 != 0;
                 self.put(f, d, r);
             }
             Swapf { f, d } => {
@@ -216,16 +249,7 @@ proptest! {
         fl in 0u8..8,
     ) {
         let prog: Vec<Insn> = ops.concat();
-        let mut model = Model {
-            w,
-            mem: [0; 512],
-            c: fl & C != 0,
-            dc: fl & DC != 0,
-            z: fl & Z != 0,
-            rp0,
-            fsr,
-            pc: 0,
-        };
+        let mut model = Model::new(w, fl, rp0, fsr);
         let mut padded = prog.clone();
         padded.extend([Nop, Nop]);
         let mut m = chip(&padded);
@@ -270,16 +294,7 @@ fn model_sanity_bank_and_indirect() {
         Movwf { f: 0x21 },
         Clrw,
     ];
-    let mut model = Model {
-        w: 0,
-        mem: [0; 512],
-        c: false,
-        dc: false,
-        z: false,
-        rp0: false,
-        fsr: 0,
-        pc: 0,
-    };
+    let mut model = Model::new(0, 0, false, 0);
     for &i in &prog[..5] {
         model.exec(i);
     }

@@ -4,6 +4,7 @@
 //! straight-line programs checked against a small independent reference
 //! model of W, RAM, C/DC/Z, PC and cycles.
 
+use crate::model::Model;
 use crate::util::*;
 use picsim_emulator::isa::Insn::{self, *};
 use picsim_emulator::isa::{encode, Dest};
@@ -305,166 +306,6 @@ proptest! {
 const FILES: [u8; 10] = [0x20, 0x21, 0x22, 0x23, 0x24, 0x25, 0x26, 0x27, 0x70, 0x7F];
 const STATUS: u8 = 3;
 
-/// The reference model: bank 0 only, GPRs of `FILES` plus reads of STATUS.
-#[derive(Clone, Debug, PartialEq, Eq)]
-struct Model {
-    w: u8,
-    ram: [u8; FILES.len()],
-    c: bool,
-    dc: bool,
-    z: bool,
-    pc: u16,
-    cycles: u64,
-}
-
-impl Model {
-    fn idx(f: u8) -> usize {
-        FILES.iter().position(|&x| x == f).expect("model file")
-    }
-    fn status(&self) -> u8 {
-        TOPD | (self.c as u8) | (self.dc as u8) << 1 | (self.z as u8) << 2
-    }
-    fn rd(&self, f: u8) -> u8 {
-        if f == STATUS {
-            self.status()
-        } else {
-            self.ram[Self::idx(f)]
-        }
-    }
-    fn wr(&mut self, f: u8, v: u8) {
-        if f == STATUS {
-            // Only bcf/bsf of C/DC/Z reach here (a non-flag write).
-            self.c = v & C != 0;
-            self.dc = v & DC != 0;
-            self.z = v & Z != 0;
-        } else {
-            self.ram[Self::idx(f)] = v;
-        }
-    }
-    fn put(&mut self, f: u8, d: Dest, v: u8) {
-        match d {
-            Dest::W => self.w = v,
-            Dest::F => self.wr(f, v),
-        }
-    }
-    fn arith(&mut self, flags: u8) {
-        self.c = flags & C != 0;
-        self.dc = flags & DC != 0;
-        self.z = flags & Z != 0;
-    }
-    /// Execute one instruction; its cycles.
-    fn exec(&mut self, insn: Insn) -> u64 {
-        self.pc += 1;
-        let mut skip = false;
-        match insn {
-            Movlw { k } => self.w = k,
-            Movwf { f } => self.wr(f, self.w),
-            Addwf { f, d } => {
-                let (r, fl) = add_model(self.rd(f), self.w, 0);
-                self.put(f, d, r);
-                self.arith(fl);
-            }
-            Subwf { f, d } => {
-                let (r, fl) = sub_model(self.rd(f), self.w);
-                self.put(f, d, r);
-                self.arith(fl);
-            }
-            Andwf { f, d } | Iorwf { f, d } | Xorwf { f, d } => {
-                let a = self.rd(f);
-                let r = match insn {
-                    Andwf { .. } => a & self.w,
-                    Iorwf { .. } => a | self.w,
-                    _ => a ^ self.w,
-                };
-                self.put(f, d, r);
-                self.z = r == 0;
-            }
-            Comf { f, d } | Incf { f, d } | Decf { f, d } | Movf { f, d } => {
-                let a = self.rd(f);
-                let r = match insn {
-                    Comf { .. } => !a,
-                    Incf { .. } => a.wrapping_add(1),
-                    Decf { .. } => a.wrapping_sub(1),
-                    _ => a,
-                };
-                self.put(f, d, r);
-                self.z = r == 0;
-            }
-            Clrf { f } => {
-                self.wr(f, 0);
-                self.z = true;
-            }
-            Clrw => {
-                self.w = 0;
-                self.z = true;
-            }
-            Swapf { f, d } => {
-                let a = self.rd(f);
-                self.put(f, d, a.rotate_left(4));
-            }
-            Rlf { f, d } => {
-                let a = self.rd(f);
-                let r = (a << 1) | self.c as u8;
-                self.c = a & 0x80 != 0;
-                self.put(f, d, r);
-            }
-            Rrf { f, d } => {
-                let a = self.rd(f);
-                let r = (a >> 1) | (self.c as u8) << 7;
-                self.c = a & 1 != 0;
-                self.put(f, d, r);
-            }
-            Addlw { k } => {
-                let (r, fl) = add_model(self.w, k, 0);
-                self.w = r;
-                self.arith(fl);
-            }
-            Sublw { k } => {
-                let (r, fl) = sub_model(k, self.w);
-                self.w = r;
-                self.arith(fl);
-            }
-            Andlw { k } | Iorlw { k } | Xorlw { k } => {
-                let r = match insn {
-                    Andlw { .. } => self.w & k,
-                    Iorlw { .. } => self.w | k,
-                    _ => self.w ^ k,
-                };
-                self.w = r;
-                self.z = r == 0;
-            }
-            Bcf { f, b } => {
-                let v = self.rd(f) & !(1 << b);
-                self.wr(f, v);
-            }
-            Bsf { f, b } => {
-                let v = self.rd(f) | (1 << b);
-                self.wr(f, v);
-            }
-            Btfsc { f, b } => skip = self.rd(f) & (1 << b) == 0,
-            Btfss { f, b } => skip = self.rd(f) & (1 << b) != 0,
-            Incfsz { f, d } | Decfsz { f, d } => {
-                let a = self.rd(f);
-                let r = if matches!(insn, Incfsz { .. }) {
-                    a.wrapping_add(1)
-                } else {
-                    a.wrapping_sub(1)
-                };
-                self.put(f, d, r);
-                skip = r == 0;
-            }
-            Nop => {}
-            other => panic!("not in the model: {other:?}"),
-        }
-        if skip {
-            self.pc += 1;
-            2
-        } else {
-            1
-        }
-    }
-}
-
 fn gpr() -> impl Strategy<Value = u8> {
     prop::sample::select(FILES.to_vec())
 }
@@ -525,15 +366,11 @@ proptest! {
         ram in prop::array::uniform10(any::<u8>()),
         init_flags in 0u8..8,
     ) {
-        let mut model = Model {
-            w,
-            ram,
-            c: init_flags & C != 0,
-            dc: init_flags & DC != 0,
-            z: init_flags & Z != 0,
-            pc: 0,
-            cycles: 0,
-        };
+        let mut model = Model::new(w, init_flags, false, 0);
+        for (i, &f) in FILES.iter().enumerate() {
+            model.mem[f as usize] = ram[i];
+        }
+        let mut model_cycles = 0;
         let mut padded = prog.clone();
         padded.extend([Nop, Nop]);
         let mut m = chip(&padded);
@@ -548,7 +385,7 @@ proptest! {
             let insn = prog[model.pc as usize];
             let pc = model.pc;
             let cyc = model.exec(insn);
-            model.cycles += cyc;
+            model_cycles += cyc;
             n += 1;
             let got = step(&mut m);
             prop_assert_eq!(got, cyc, "cycles of #{} {:?} at {}", n, insn, pc);
@@ -556,10 +393,10 @@ proptest! {
             prop_assert_eq!(m.w(), model.w, "W after {:?} at {}", insn, pc);
             prop_assert_eq!(m.status(), model.status(), "STATUS after {:?} at {}", insn, pc);
         }
-        for (i, &f) in FILES.iter().enumerate() {
-            prop_assert_eq!(m.peek(f as u16), model.ram[i], "RAM {:#x}", f);
+        for &f in FILES.iter() {
+            prop_assert_eq!(m.peek(f as u16), model.at(f as u16), "RAM {:#x}", f);
         }
-        prop_assert_eq!(m.cycle() - c0, model.cycles);
+        prop_assert_eq!(m.cycle() - c0, model_cycles);
         prop_assert!(n >= 1);
     }
 }
@@ -567,15 +404,7 @@ proptest! {
 #[test]
 fn reference_model_sanity() {
     // The model itself on a known program: 0x0F + 0x01 with DC, then a skip.
-    let mut model = Model {
-        w: 0,
-        ram: [0; FILES.len()],
-        c: false,
-        dc: false,
-        z: false,
-        pc: 0,
-        cycles: 0,
-    };
+    let mut model = Model::new(0, 0, false, 0);
     let prog = [
         Movlw { k: 0x0F },
         Movwf { f: 0x20 },
@@ -596,10 +425,10 @@ fn reference_model_sanity() {
     while (model.pc as usize) < prog.len() {
         total += model.exec(prog[model.pc as usize]);
     }
-    assert_eq!(model.ram[0], 0x10);
+    assert_eq!(model.at(0x20), 0x10);
     assert!(model.dc && !model.c && !model.z);
     assert_eq!(model.w, 0x01);
-    assert_eq!(model.ram[1], 0xFF);
+    assert_eq!(model.at(0x21), 0xFF);
     assert_eq!(total, 4 + 2 + 1 + 1);
     // And the chip agrees.
     let mut m = chip(&prog);
