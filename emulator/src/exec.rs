@@ -438,6 +438,29 @@ impl Mcu {
                 }
             }};
         }
+        // The GOTO of a fused pair (at `pc`) whose first instruction did
+        // not skip: it runs in the same step when it starts inside the
+        // window and nothing watches single instructions (an observer, a
+        // breakpoint), counted as the instruction it is; a GOTO back to the
+        // pair (a spin) evaluates `$spin`, the cycles of every turn that
+        // starts inside the window, unless the counters count the turns.
+        // Evaluates to the pair's cycles (1: the first instruction alone).
+        macro_rules! fused_goto {
+            ($spin:expr) => {{
+                if O::ACTIVE || BRK || left < 2 {
+                    1
+                } else {
+                    counters!(|p| p.count_fused(pc as u16));
+                    let from = pc - 1;
+                    pc = page!(fetch!(pc).k);
+                    if !PROF && pc == from {
+                        $spin
+                    } else {
+                        3
+                    }
+                }
+            }};
+        }
         // DECFSZ/INCFSZ f,F + GOTO (`ops::fuse`): the GOTO runs in the same
         // step when it starts inside the window and nothing watches single
         // instructions (an observer, a breakpoint on the GOTO); else the
@@ -457,20 +480,12 @@ impl Mcu {
                     counters!(|p| p.extra(at!(), 1));
                     pc += 1;
                     2
-                } else if O::ACTIVE || BRK || left < 2 {
-                    1
                 } else {
-                    // The GOTO (at `pc`) counts as the instruction it is.
-                    counters!(|p| p.count_fused(pc as u16));
-                    let from = pc - 1;
-                    pc = page!(fetch!(pc).k);
-                    if !PROF && pc == from {
+                    fused_goto!({
                         let n = spin_turns(left).min($turns(r));
                         ram!($k) = r.$step((n - 1) as u8);
                         3 * n
-                    } else {
-                        3
-                    }
+                    })
                 }
             }};
         }
@@ -484,17 +499,8 @@ impl Mcu {
                     counters!(|p| p.extra(at!(), 1));
                     pc += 1;
                     2
-                } else if O::ACTIVE || BRK || left < 2 {
-                    1
                 } else {
-                    counters!(|p| p.count_fused(pc as u16));
-                    let from = pc - 1;
-                    pc = page!(fetch!(pc).k);
-                    if !PROF && pc == from {
-                        3 * spin_turns(left)
-                    } else {
-                        3
-                    }
+                    fused_goto!(3 * spin_turns(left))
                 }
             }};
         }
