@@ -449,7 +449,7 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
             "run: {name} is for maze runs (--maze): the bare chip has no robot"
         )));
     }
-    one_stdout(&a)?;
+    stdout_outputs(&a)?;
     let state_board = a.board.clone().unwrap_or_else(|| "bare".to_string());
     let board = a.board.as_deref().map(board_run::load_board).transpose()?;
     // The board's clock, unless --clock is given.
@@ -520,10 +520,11 @@ fn run(a: RunArgs) -> Result<ExitCode, CliError> {
     }
 }
 
-/// At most one output on stdout; with one there, the summary goes to
-/// stderr so that stdout holds that output alone.
-fn one_stdout(a: &RunArgs) -> Result<(), CliError> {
-    let on_stdout: Vec<&str> = [
+/// At most one output on stdout (`--dump` counts as one): the options
+/// writing there. With one there, the summary goes to stderr so that
+/// stdout holds that output alone.
+fn stdout_outputs(a: &RunArgs) -> Result<Vec<&'static str>, CliError> {
+    let on_stdout: Vec<&'static str> = [
         ("--trace", &a.trace),
         ("--trace-insn", &a.trace_insn),
         ("--vcd", &a.vcd),
@@ -550,7 +551,7 @@ fn one_stdout(a: &RunArgs) -> Result<(), CliError> {
             }
         )));
     }
-    Ok(())
+    Ok(on_stdout)
 }
 
 fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
@@ -564,31 +565,7 @@ fn run_world(a: RunArgs, clock: u32) -> Result<ExitCode, CliError> {
             "run: --cycles, --dump and --stop-at {why}"
         )));
     }
-    // At most one output on stdout; with one there, the summary goes to
-    // stderr so that stdout holds that output alone.
-    let on_stdout: Vec<&str> = [
-        ("--trace", &a.trace),
-        ("--trace-insn", &a.trace_insn),
-        ("--vcd", &a.vcd),
-        ("--svg", &a.svg),
-        ("--html", &a.html),
-        ("--uart", &a.uart),
-        ("--coverage", &a.coverage),
-        ("--profile", &a.profile),
-    ]
-    .iter()
-    .filter(|(_, v)| v.as_deref() == Some("-"))
-    .map(|(n, _)| *n)
-    .collect();
-    if on_stdout.len() > 1 {
-        return Err(CliError::Usage(format!(
-            "run: {} write to stdout (`-`): only one output can; give the others a file",
-            match on_stdout.split_last() {
-                Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
-                None => String::new(),
-            }
-        )));
-    }
+    let on_stdout = stdout_outputs(&a)?;
     if a.trace_insn.is_some() && a.to.is_none() {
         return Err(CliError::Usage(
             "run: --trace-insn in a maze run needs a window end, --to CYCLE (and --from CYCLE): a whole run is hundreds of millions of instructions, some 40 bytes each"

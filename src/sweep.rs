@@ -101,8 +101,8 @@ struct RunArgs {
     #[arg(long, default_value = "0..10")]
     seeds: String,
     /// Worker threads (default and most: the number of CPUs, or of runs if fewer).
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-    jobs: Option<u16>,
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: Option<u64>,
     /// Sensor noise, standard deviation in mV (default: the board's).
     #[arg(long, value_name = "MV")]
     noise: Option<f64>,
@@ -883,7 +883,7 @@ fn sweep(a: &RunArgs) -> Result<ExitCode, CliError> {
     // hundred thousand of them take minutes to start).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cap = combos.len().min(cores).max(1);
-    let jobs = match a.jobs.map(usize::from) {
+    let jobs = match a.jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX)) {
         Some(j) if j > cap => {
             let n = combos.len();
             errln!(

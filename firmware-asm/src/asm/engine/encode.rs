@@ -7,6 +7,7 @@
 use picsim_emulator::isa::{encode, Dest, Insn};
 
 use super::super::reloc::RelocType;
+use super::directive::split_toks;
 use super::lexer::{Tok, TokKind};
 use super::syntax::{keyword, Keyword};
 use super::{err, Asm, Line, E};
@@ -97,24 +98,14 @@ struct Operands<'t> {
 }
 
 impl<'t> Operands<'t> {
+    /// The operands of `toks` split on top-level commas (none when there
+    /// are no tokens).
     fn split(toks: &'t [Tok], end: usize) -> Self {
-        let mut ops: Vec<&[Tok]> = Vec::new();
-        let mut depth = 0;
-        let mut start = 0;
-        for (k, t) in toks.iter().enumerate() {
-            match t.kind {
-                TokKind::Op("(") => depth += 1,
-                TokKind::Op(")") => depth -= 1,
-                TokKind::Op(",") if depth == 0 => {
-                    ops.push(&toks[start..k]);
-                    start = k + 1;
-                }
-                _ => {}
-            }
-        }
-        if !toks.is_empty() {
-            ops.push(&toks[start..]);
-        }
+        let ops = if toks.is_empty() {
+            Vec::new()
+        } else {
+            split_toks(toks)
+        };
         Operands { ops, end }
     }
 
