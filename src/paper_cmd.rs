@@ -212,19 +212,16 @@ fn seconds(board: &Board, cycle: u64) -> f64 {
     cycle as f64 / board.cycles_per_second()
 }
 
-/// Run every test and build the report.
-pub fn report() -> Result<Report, CliError> {
-    let board = Board::default();
-    let image = built_in()?;
-    let mut tally = Tally::default();
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "picsim paper: the tests of the paper's section 5 on the emulated robot\n\
-         (built-in firmware, default board: typical sensor unit, no noise, no jitter)\n"
-    );
+/// What the sections write to: the report text and the tally of verdicts.
+struct Sheet {
+    s: String,
+    tally: Tally,
+}
 
-    // 5.1
+/// 5.1: the first straight move of m1 in drive steps and millimetres.
+fn section_5_1(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
     let (at2, _) = maze_run(&image, "m1", |sim| sim.uart_lines().len() >= 2)?;
     let steps = at2.drive_steps;
     let mm = at2.distance_mm;
@@ -235,13 +232,19 @@ pub fn report() -> Result<Report, CliError> {
          picsim: the first straight move of m1 is {steps:.0} drive steps, the world moved {mm:.2} mm \
          ({:.6} mm/step: the board's travel_steps/travel_mm are this calibration)\n  {}\n",
         board.drive.mm_per_step(),
-        verdict(ok, &mut tally, "5.1")
+        verdict(ok, tally, "5.1")
     );
+    Ok(())
+}
 
-    // 5.2
+/// 5.2: the 0° reading against the distance (Figure 5.1) and how straight
+/// it is within each 6-inch slot; the figure's points.
+fn section_5_2(board: &Board, image: &Image, sh: &mut Sheet) -> Result<Vec<(f64, u8)>, CliError> {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
     let mut fig = Vec::new();
     for d in distances() {
-        fig.push((d, reading_at(&image, typical_voltage(Some(d)))?));
+        fig.push((d, reading_at(image, typical_voltage(Some(d)))?));
     }
     let near_model = (1..=2000)
         .map(f64::from)
@@ -304,12 +307,17 @@ pub fn report() -> Result<Report, CliError> {
          the sensor model follows the datasheet's curve, whose peak is at 7 cm)\n",
         near_model.unwrap_or(0.0),
         far_model.unwrap_or(0.0),
-        verdict(linear == slots.len() && !slots.is_empty(), &mut tally, "5.2"),
+        verdict(linear == slots.len() && !slots.is_empty(), tally, "5.2"),
         slots.len()
     );
+    Ok(fig)
+}
 
-    // 5.3
-    let (_, sim) = maze_run(&image, "m1", |sim| !sim.uart_lines().is_empty())?;
+/// 5.3: the servo's targets and arrivals during the first scan of m1.
+fn section_5_3(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
+    let (_, sim) = maze_run(image, "m1", |sim| !sim.uart_lines().is_empty())?;
     let mut targets: Vec<(u64, f64)> = Vec::new();
     let mut arrivals: Vec<(u64, f64)> = Vec::new();
     let mut report_at = 0;
@@ -328,7 +336,7 @@ pub fn report() -> Result<Report, CliError> {
         }
     }
     let want = [0.0, -45.0, -90.0, 0.0, 45.0, 90.0, 0.0];
-    let ms = |c: u64| seconds(&board, c) * 1e3;
+    let ms = |c: u64| seconds(board, c) * 1e3;
     let start = targets.iter().find(|t| t.1 != 0.0).map_or(0, |t| t.0);
     let _ = writeln!(
         s,
@@ -351,15 +359,25 @@ pub fn report() -> Result<Report, CliError> {
             .collect::<String>(),
         ms(report_at),
         ms(report_at.saturating_sub(start)),
-        verdict(order == want, &mut tally, "5.3")
+        verdict(order == want, tally, "5.3")
     );
+    Ok(())
+}
 
-    // 5.4
+/// 5.4: m1 with ±60° steering and with ±45°; the ±60° run and its
+/// simulation, which 5.6 reports.
+fn section_5_4(
+    board: &Board,
+    image: &Image,
+    sh: &mut Sheet,
+) -> Result<(Summary, Simulation<McuChip>), CliError> {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
     let steer60 = (60.0 * board.steer.steps_per_degree()).round() as u32;
     let steer45 = (45.0 * board.steer.steps_per_degree()).round() as u32;
-    let (t60, t45) = (turn_steps(&board, steer60), turn_steps(&board, steer45));
+    let (t60, t45) = (turn_steps(board, steer60), turn_steps(board, steer45));
     let img45 = steering_variant(steer45, t45)?;
-    let (r60, sim60) = maze_run(&image, "m1", |_| false)?;
+    let (r60, sim60) = maze_run(image, "m1", |_| false)?;
     let (r45, _) = maze_run(&img45, "m1", |_| false)?;
     let collides = |o: &Outcome| matches!(o, Outcome::Collision { .. });
     let _ = writeln!(
@@ -375,12 +393,18 @@ pub fn report() -> Result<Report, CliError> {
         r45.turns_right,
         verdict(
             r60.outcome == Outcome::GoalReached && collides(&r45.outcome) && t60 == 835,
-            &mut tally,
+            tally,
             "5.4"
         )
     );
+    Ok((r60, sim60))
+}
 
-    // 5.5
+/// 5.5: Table 4.1 through the float network, the fixed-point one and the
+/// firmware.
+fn section_5_5(image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
     let net = ann::parse_weights(firmware::DEFAULT_WEIGHTS)
         .map_err(|e| CliError::Input(format!("committed weights: {e}")))?;
     let fixed = ann::quantize(&net).map_err(|e| CliError::Input(format!("quantize: {e}")))?;
@@ -395,7 +419,7 @@ pub fn report() -> Result<Report, CliError> {
         let o = net.outputs(r.pattern);
         let fl = ann::decide_by(o, ann::THRESHOLD);
         let fx = fixed.decide(r.pattern);
-        let mut b = RobotBench::new(&image, sensor_for(r.pattern));
+        let mut b = RobotBench::new(image, sensor_for(r.pattern));
         let cps = b.cycles_per_second();
         let line = b
             .run_lines(1, (5.0 * cps) as u64)
@@ -432,10 +456,15 @@ pub fn report() -> Result<Report, CliError> {
         agree[0],
         agree[1],
         agree[2],
-        verdict(agree == [n, n, n] && n == 14, &mut tally, "5.5")
+        verdict(agree == [n, n, n] && n == 14, tally, "5.5")
     );
+    Ok(())
+}
 
-    // 5.6
+/// 5.6: the autonomous run of m1 (the ±60° run of 5.4).
+fn section_5_6(r60: &Summary, sim60: &Simulation<McuChip>, sh: &mut Sheet) {
+    let Sheet { s, tally } = sh;
+    let tally = &mut *tally;
     let letters: String = sim60
         .uart_lines()
         .iter()
@@ -452,8 +481,30 @@ pub fn report() -> Result<Report, CliError> {
         r60.turns_right,
         letters,
         r60.distance_mm,
-        verdict(r60.outcome == Outcome::GoalReached, &mut tally, "5.6")
+        verdict(r60.outcome == Outcome::GoalReached, tally, "5.6")
     );
+}
+
+/// Run every test and build the report.
+pub fn report() -> Result<Report, CliError> {
+    let board = Board::default();
+    let image = built_in()?;
+    let mut sh = Sheet {
+        s: String::new(),
+        tally: Tally::default(),
+    };
+    let _ = writeln!(
+        sh.s,
+        "picsim paper: the tests of the paper's section 5 on the emulated robot\n\
+         (built-in firmware, default board: typical sensor unit, no noise, no jitter)\n"
+    );
+    section_5_1(&board, &image, &mut sh)?;
+    let fig = section_5_2(&board, &image, &mut sh)?;
+    section_5_3(&board, &image, &mut sh)?;
+    let (r60, sim60) = section_5_4(&board, &image, &mut sh)?;
+    section_5_5(&image, &mut sh)?;
+    section_5_6(&r60, &sim60, &mut sh);
+    let Sheet { mut s, tally } = sh;
     let _ = writeln!(
         s,
         "\nsummary: {} of {} sections agree with the paper{}",
@@ -470,6 +521,7 @@ pub fn report() -> Result<Report, CliError> {
         fig51: fig,
     })
 }
+
 
 /// Figure 5.1 as SVG: the reading (0–255) against the distance (0–80 cm),
 /// the 6-inch slot boundaries (dashed) and th (red). Numbers with one
