@@ -31,6 +31,30 @@ pub(crate) struct Adc {
     acquiring_since: u64,
     /// The running conversion's channel.
     channel: u8,
+    /// What a start takes from the clock and ADCS2:ADCS0.
+    timing: Timing,
+}
+
+/// What a conversion start needs from the clock and the A/D clock select:
+/// a cache, filled by the first GO after either changed
+/// ([`Mcu::adc_timing`]). Its rendering is constant, so two chips that
+/// differ only in it render (and fingerprint) alike.
+#[derive(Clone, Copy, Default)]
+struct Timing {
+    /// `(clock_hz, ADCS2:ADCS0)` the rest holds for; `None` before the first.
+    key: Option<(u32, u8)>,
+    /// Tacq (DS39582 Eq. 11-1) in instruction cycles.
+    tacq: u64,
+    /// TAD in ns when below 1.6 µs (param. 130), else `None`.
+    tad_short: Option<u32>,
+    /// Cycles from GO to the result: 12 TAD, after one Tcy with the RC clock.
+    cycles: u64,
+}
+
+impl std::fmt::Debug for Timing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Timing(cache)")
+    }
 }
 
 /// One completed conversion (the event trace's `adc` line).
@@ -72,9 +96,7 @@ pub(crate) fn channel_pin(ch: u8) -> Pin {
 impl Mcu {
     /// TAD in Tosc periods for ADCS2:ADCS1:ADCS0, or `None` for the RC clock.
     pub(crate) fn adc_tad_tosc(&self) -> Option<u64> {
-        let adcs = (self.regs[addr::ADCON0 as usize] >> 6)
-            | ((self.regs[addr::ADCON1 as usize] & 0x40) >> 4);
-        match adcs {
+        match self.adcs() {
             0b000 => Some(2),
             0b001 => Some(8),
             0b010 => Some(32),
@@ -83,6 +105,33 @@ impl Mcu {
             0b110 => Some(64),
             _ => None,
         }
+    }
+
+    /// ADCS2:ADCS1:ADCS0 (ADCON1 bit 6, ADCON0 bits 7:6).
+    fn adcs(&self) -> u8 {
+        (self.regs[addr::ADCON0 as usize] >> 6) | ((self.regs[addr::ADCON1 as usize] & 0x40) >> 4)
+    }
+
+    /// The conversion timing for the present clock and ADCS2:ADCS0, from
+    /// the cache when it holds them.
+    fn adc_timing(&mut self) -> Timing {
+        let key = Some((self.options.clock_hz, self.adcs()));
+        if self.p.adc.timing.key != key {
+            let tad = self.adc_tad_tosc();
+            let tad_ns = match tad {
+                Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
+                None => RC_TAD_NS as u32,
+            };
+            self.p.adc.timing = Timing {
+                key,
+                tacq: (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000),
+                tad_short: (tad_ns < 1_600).then_some(tad_ns),
+                // Param. 134: with the RC clock one Tcy passes before the
+                // A/D clock starts.
+                cycles: u64::from(tad.is_none()) + self.conversion_cycles(tad),
+            };
+        }
+        self.p.adc.timing
     }
 
     /// Instruction cycles of one 12-TAD conversion with TAD = `tad`
@@ -143,30 +192,21 @@ impl Mcu {
     pub(crate) fn adc_start(&mut self, now: u64) {
         let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
         let elapsed = now - self.p.adc.acquiring_since;
-        let tacq = (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000);
-        if elapsed < tacq {
+        let timing = self.adc_timing();
+        if elapsed < timing.tacq {
             self.warn(Warning::AdcAcquisition {
                 cycle: now,
                 channel: ch,
                 elapsed_cycles: elapsed,
             });
         }
-        let tad = self.adc_tad_tosc();
-        let tad_ns = match tad {
-            Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
-            None => RC_TAD_NS as u32,
-        };
-        if tad_ns < 1_600 {
+        if let Some(tad_ns) = timing.tad_short {
             self.warn(Warning::AdcTadTooShort { cycle: now, tad_ns });
         }
         self.p.adc.sample = self.pin_voltage(channel_pin(ch));
         self.p.adc.channel = ch;
         self.p.adc.vref = self.adc_vrefs();
-        // Param. 134: with the RC clock one Tcy passes before the A/D clock
-        // starts.
-        let start = now + u64::from(tad.is_none());
-        let done = start + self.conversion_cycles(tad);
-        self.schedule(Event::AdcDone, done);
+        self.schedule(Event::AdcDone, now + timing.cycles);
     }
 
     /// The conversion ends at cycle `at`.
