@@ -63,7 +63,9 @@ impl Mcu {
     #[cold]
     fn slow_path<O: Observer>(&mut self, obs: &mut O) -> Option<StopReason> {
         let before = self.cycle;
-        self.service_due_events();
+        // The earliest deadline left; kept up to date by whatever below
+        // may schedule before the final recomputation.
+        let mut earliest = self.service_due_events();
         if self.cycle != before {
             // A program-memory access stalled the core (`ee_stall`).
             let at = self.pc.wrapping_sub(3) & 0x1FFF;
@@ -82,6 +84,7 @@ impl Mcu {
                 // Woken by an interrupt: execution resumes after SLEEP; with
                 // GIE set the instruction after SLEEP runs first.
                 self.wake();
+                earliest = self.earliest_deadline().1;
             } else {
                 // The acknowledge ends two cycles after the request is due:
                 // when a 2-cycle instruction straddled that cycle, its second
@@ -151,13 +154,21 @@ impl Mcu {
             }
             return None;
         }
-        self.recompute_next_event();
+        self.set_next_event(earliest);
         None
     }
 
+    /// Recompute `next_event` from the limit, the interrupt request, the
+    /// events and the pin and watch stops.
     pub(crate) fn recompute_next_event(&mut self) {
+        self.set_next_event(self.earliest_deadline().1);
+    }
+
+    /// [`Mcu::recompute_next_event`] with the earliest deadline known.
+    #[inline(always)]
+    fn set_next_event(&mut self, earliest: u64) {
         let mut n = self.limit.min(self.irq_at);
-        n = n.min(self.earliest_deadline().1);
+        n = n.min(earliest);
         n = n.min(self.lazy_stop);
         if self.pin_stop || self.marks.watch_stop {
             n = self.cycle;
@@ -203,12 +214,12 @@ impl Mcu {
 
     /// Service every event due at the current cycle, earliest first (the
     /// lowest index among equal cycles); an event's handler may schedule
-    /// another, due at once.
-    pub(crate) fn service_due_events(&mut self) {
+    /// another, due at once. Returns the earliest deadline left (after now).
+    pub(crate) fn service_due_events(&mut self) -> u64 {
         loop {
             let (i, at) = self.earliest_deadline();
             if at > self.cycle {
-                break;
+                return at;
             }
             self.deadlines[i] = u64::MAX;
             self.armed &= !(1 << i);

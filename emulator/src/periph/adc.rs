@@ -216,7 +216,8 @@ impl Mcu {
         let code = if span <= 0.0 {
             0
         } else {
-            (((self.p.adc.sample - minus) * 1024.0 / span).floor()).clamp(0.0, 1023.0) as u16
+            // Clamped first, the cast's truncation is the floor.
+            ((self.p.adc.sample - minus) * 1024.0 / span).clamp(0.0, 1023.0) as u16
         };
         let (hi, lo) = if self.regs[addr::ADCON1 as usize] & 0x80 != 0 {
             ((code >> 8) as u8, code as u8)
