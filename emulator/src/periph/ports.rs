@@ -356,8 +356,15 @@ impl Mcu {
     /// output (or a peripheral drives it), `None` when it is an input or a
     /// released open-drain output.
     pub fn pin_driven(&self, pin: Pin) -> Option<bool> {
-        let (mask, level) = self.driven(pin.port as usize);
-        let bit = 1u8 << pin.bit;
+        let (port, bit) = (pin.port as usize, 1u8 << pin.bit);
+        // An input no peripheral drives (`driven`'s mask without computing
+        // it: the A/D converter's common case).
+        if self.regs[addr::TRISA as usize + port] & bit != 0
+            && self.p.ports.periph_mask[port] & bit == 0
+        {
+            return None;
+        }
+        let (mask, level) = self.driven(port);
         (mask & bit != 0).then_some(level & bit != 0)
     }
 
