@@ -522,7 +522,6 @@ pub fn report() -> Result<Report, CliError> {
     })
 }
 
-
 /// Figure 5.1 as SVG: the reading (0–255) against the distance (0–80 cm),
 /// the 6-inch slot boundaries (dashed) and th (red). Numbers with one
 /// decimal: the same points give the same bytes.
