@@ -222,7 +222,7 @@ struct Sheet {
 fn section_5_1(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
     let Sheet { s, tally } = sh;
     let tally = &mut *tally;
-    let (at2, _) = maze_run(&image, "m1", |sim| sim.uart_lines().len() >= 2)?;
+    let (at2, _) = maze_run(image, "m1", |sim| sim.uart_lines().len() >= 2)?;
     let steps = at2.drive_steps;
     let mm = at2.distance_mm;
     let ok = steps == 1400.0 && (mm - SLOT_MM).abs() < 0.05;
