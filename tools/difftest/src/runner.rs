@@ -1,6 +1,6 @@
 //! One differential run: generate, assemble with gpasm, run on gpsim (through
 //! shared/oracle/gpsim-trace) and on picsim, compare. Shared by the
-//! `difftest` binary and `tests/differential.rs`.
+//! `difftest` binary and `tests/api/differential.rs`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
