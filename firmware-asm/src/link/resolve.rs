@@ -27,7 +27,9 @@ pub(super) fn globals(objs: &[Object], files: &[&str]) -> Result<Globals, LinkEr
             if let Some((p, _)) = globals.get(&s.name) {
                 return Err(LinkError(format!(
                     "{}: duplicate global symbol \"{}\" (also defined in {})",
-                    files[o], s.name, files[*p]
+                    files[o],
+                    s.name.escape_debug(),
+                    files[*p]
                 )));
             }
             globals.insert(s.name.clone(), (o, s.index));
@@ -43,7 +45,8 @@ pub(super) fn globals(objs: &[Object], files: &[&str]) -> Result<Globals, LinkEr
         if let Some(s) = undefined {
             return Err(LinkError(format!(
                 "{}: undefined symbol \"{}\" (declared extern, defined global in no object)",
-                files[o], s.name
+                files[o],
+                s.name.escape_debug()
             )));
         }
     }
@@ -121,7 +124,8 @@ impl<'a> Symbols<'a> {
             }
             return Err(LinkError(format!(
                 "{}: undefined symbol \"{}\"",
-                self.files[o], s.name
+                self.files[o],
+                s.name.escape_debug()
             )));
         }
         Ok(s.value)
@@ -135,10 +139,38 @@ impl<'a> Symbols<'a> {
             .copied()
             .ok_or_else(|| {
                 LinkError(format!(
-                    "{}: symbol \"{name}\" is in section {sec}, which holds neither code nor data",
-                    self.files[o]
+                    "{}: symbol \"{}\" is in section {sec}, which holds neither code nor data",
+                    self.files[o],
+                    name.escape_debug()
                 ))
             })?;
         Ok(if abs { value } else { b.wrapping_add(value) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::asm::coff::ObjSymbol;
+
+    /// A symbol name is bytes of the object: a control character in it is
+    /// escaped, so the error stays one line (found by the COFF fuzz
+    /// property).
+    #[test]
+    fn undefined_symbol_with_a_newline_is_one_line() {
+        let obj = Object {
+            symbols: vec![ObjSymbol {
+                name: "\nub1".into(),
+                class: C_EXT,
+                section: 0,
+                ..ObjSymbol::default()
+            }],
+            ..Object::default()
+        };
+        let e = globals(&[obj], &["m.o"]).unwrap_err();
+        assert_eq!(
+            e.0,
+            "m.o: undefined symbol \"\\nub1\" (declared extern, defined global in no object)"
+        );
     }
 }

@@ -87,11 +87,13 @@ impl Sec {
         }
     }
 
-    /// The section for messages: `file: section "name"`.
+    /// The section for messages: `file: section "name"` (the name as
+    /// the object spells it, control characters escaped: one line).
     pub(super) fn describe(&self, files: &[&str]) -> String {
+        let name = self.name.escape_debug();
         match self.obj {
-            Some(o) => format!("{}: section \"{}\"", files[o], self.name),
-            None => format!("section \"{}\"", self.name),
+            Some(o) => format!("{}: section \"{name}\"", files[o]),
+            None => format!("section \"{name}\""),
         }
     }
 }
