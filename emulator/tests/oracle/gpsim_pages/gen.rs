@@ -344,33 +344,21 @@ fn writes_file(insn: Insn) -> Option<u8> {
     insn.file().filter(|_| insn.writes_file())
 }
 
-/// Whether `insn` is a byte-oriented op that writes W (d = 0).
+/// Whether `insn` writes W: a byte-oriented op with d = 0, or a literal
+/// op, CLRW or RETLW.
 fn writes_w(insn: Insn) -> bool {
-    match insn {
-        Insn::Addwf { d, .. }
-        | Insn::Andwf { d, .. }
-        | Insn::Comf { d, .. }
-        | Insn::Decf { d, .. }
-        | Insn::Decfsz { d, .. }
-        | Insn::Incf { d, .. }
-        | Insn::Incfsz { d, .. }
-        | Insn::Iorwf { d, .. }
-        | Insn::Movf { d, .. }
-        | Insn::Rlf { d, .. }
-        | Insn::Rrf { d, .. }
-        | Insn::Subwf { d, .. }
-        | Insn::Swapf { d, .. }
-        | Insn::Xorwf { d, .. } => d == Dest::W,
-        Insn::Clrw
-        | Insn::Movlw { .. }
-        | Insn::Addlw { .. }
-        | Insn::Sublw { .. }
-        | Insn::Andlw { .. }
-        | Insn::Iorlw { .. }
-        | Insn::Xorlw { .. }
-        | Insn::Retlw { .. } => true,
-        _ => false,
-    }
+    insn.dest() == Some(Dest::W)
+        || matches!(
+            insn,
+            Insn::Clrw
+                | Insn::Movlw { .. }
+                | Insn::Addlw { .. }
+                | Insn::Sublw { .. }
+                | Insn::Andlw { .. }
+                | Insn::Iorlw { .. }
+                | Insn::Xorlw { .. }
+                | Insn::Retlw { .. }
+        )
 }
 
 impl Gen {
