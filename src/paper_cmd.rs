@@ -221,7 +221,6 @@ struct Sheet {
 /// 5.1: the first straight move of m1 in drive steps and millimetres.
 fn section_5_1(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let (at2, _) = maze_run(image, "m1", |sim| sim.uart_lines().len() >= 2)?;
     let steps = at2.drive_steps;
     let mm = at2.distance_mm;
@@ -241,7 +240,6 @@ fn section_5_1(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliEr
 /// it is within each 6-inch slot; the figure's points.
 fn section_5_2(board: &Board, image: &Image, sh: &mut Sheet) -> Result<Vec<(f64, u8)>, CliError> {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let mut fig = Vec::new();
     for d in distances() {
         fig.push((d, reading_at(image, typical_voltage(Some(d)))?));
@@ -316,7 +314,6 @@ fn section_5_2(board: &Board, image: &Image, sh: &mut Sheet) -> Result<Vec<(f64,
 /// 5.3: the servo's targets and arrivals during the first scan of m1.
 fn section_5_3(board: &Board, image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let (_, sim) = maze_run(image, "m1", |sim| !sim.uart_lines().is_empty())?;
     let mut targets: Vec<(u64, f64)> = Vec::new();
     let mut arrivals: Vec<(u64, f64)> = Vec::new();
@@ -372,7 +369,6 @@ fn section_5_4(
     sh: &mut Sheet,
 ) -> Result<(Summary, Simulation<McuChip>), CliError> {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let steer60 = (60.0 * board.steer.steps_per_degree()).round() as u32;
     let steer45 = (45.0 * board.steer.steps_per_degree()).round() as u32;
     let (t60, t45) = (turn_steps(board, steer60), turn_steps(board, steer45));
@@ -404,7 +400,6 @@ fn section_5_4(
 /// firmware.
 fn section_5_5(image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let net = ann::parse_weights(firmware::DEFAULT_WEIGHTS)
         .map_err(|e| CliError::Input(format!("committed weights: {e}")))?;
     let fixed = ann::quantize(&net).map_err(|e| CliError::Input(format!("quantize: {e}")))?;
@@ -464,7 +459,6 @@ fn section_5_5(image: &Image, sh: &mut Sheet) -> Result<(), CliError> {
 /// 5.6: the autonomous run of m1 (the ±60° run of 5.4).
 fn section_5_6(r60: &Summary, sim60: &Simulation<McuChip>, sh: &mut Sheet) {
     let Sheet { s, tally } = sh;
-    let tally = &mut *tally;
     let letters: String = sim60
         .uart_lines()
         .iter()

@@ -413,14 +413,11 @@ pub fn run(mut w: WorldRun) -> Result<ExitCode, CliError> {
         (sim.run(), Vec::new())
     };
     let wall = started.elapsed().as_secs_f64();
-    if let Some(spec) = w.uart {
-        let sink = Sink::open(spec).map_err(|e| CliError::write(spec, e))?;
-        write_out(Some((spec.to_string(), sink)), |sink| {
-            sim.uart_lines()
-                .iter()
-                .try_for_each(|line| writeln!(sink, "{line}"))
-        })?;
-    }
+    write_out(open(&w.uart.map(str::to_string))?, |sink| {
+        sim.uart_lines()
+            .iter()
+            .try_for_each(|line| writeln!(sink, "{line}"))
+    })?;
     let chip = sim.chip();
     let mut probes = chip.probes.borrow_mut();
     finish_insn_trace(&mut probes, &o.trace_insn)?;
