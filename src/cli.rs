@@ -48,8 +48,20 @@ Notes:
     arg_required_else_help = true
 )]
 struct Cli {
+    /// How the chip runs instructions: `translator` (the default: hot
+    /// straight-line code compiled to host code, the interpreter for the
+    /// rest) or `interpreter` alone. The results are identical.
+    #[arg(long, global = true, value_enum, default_value = "translator")]
+    engine: EngineArg,
     #[command(subcommand)]
     command: Command,
+}
+
+/// `--engine`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum EngineArg {
+    Translator,
+    Interpreter,
 }
 
 #[derive(Subcommand, Debug)]
@@ -344,6 +356,11 @@ fn finish(r: Result<ExitCode, CliError>) -> ExitCode {
 }
 
 fn dispatch(cli: Cli) -> Result<ExitCode, CliError> {
+    match cli.engine {
+        EngineArg::Translator => picsim_emulator::Engine::Translator,
+        EngineArg::Interpreter => picsim_emulator::Engine::Interpreter,
+    }
+    .set_default();
     match cli.command {
         Command::Run(a) => run(*a),
         Command::Disasm(a) => {

@@ -173,6 +173,7 @@ impl Mcu {
 
     /// Put back what [`Mcu::take_program`] took.
     pub fn put_program(&mut self, p: Predecoded) {
+        self.jit.clear();
         self.ops = p.0;
     }
 
@@ -183,6 +184,7 @@ impl Mcu {
             read: &self.rmap,
             write: &self.wmap,
         };
+        self.jit.clear();
         self.ops = predecode_all(&self.words, &maps);
         self.apply_break_marks();
     }
@@ -211,10 +213,12 @@ impl Mcu {
             read: &self.rmap,
             write: &self.wmap,
         };
+        self.jit.clear();
         ops::rewrite_words(&mut self.ops, base, words, &maps);
     }
 
     fn apply_break_marks(&mut self) {
+        self.jit.clear();
         for bank in 0..4 {
             for &a in &self.marks.breaks {
                 let i = ops::index(bank, a as usize);

@@ -47,8 +47,9 @@
 //! With `PROF` the counters (`profile.rs`) are a local too: `sync!` gives
 //! them back to the chip and `resync!` takes them again.
 
+use crate::jit::{self, Exit};
 use crate::mcu::{intcon, status, Mcu, Observer, Step, SPECIAL};
-use crate::ops::{self, Kind, Op};
+use crate::ops::{self, Kind, Maps, Op};
 use crate::sfr::addr;
 
 /// `a + b`: the result and its `fx` (C in bit 8, DC in bit 4).
@@ -143,9 +144,10 @@ impl Mcu {
     // `resync!` reloads every local, also one the arm overwrites next.
     #[allow(unused_assignments)]
     #[inline(always)]
-    pub(crate) fn run_fast<O: Observer, const BRK: bool, const PROF: bool>(
+    pub(crate) fn run_fast<O: Observer, const BRK: bool, const PROF: bool, const JIT: bool>(
         &mut self,
         obs: &mut O,
+        mut jit: Option<&mut jit::Blocks>,
     ) -> bool {
         const ST: usize = addr::STATUS as usize;
         const FSR: usize = addr::FSR as usize;
@@ -533,6 +535,45 @@ impl Mcu {
                     sync!();
                     self.ops = ops;
                     return true;
+                }
+                if JIT {
+                    if let Some(blocks) = jit.as_deref_mut() {
+                        // The translated block starting here in this bank
+                        // (`jit/`), when the window holds its longest path.
+                        let key = ((self.regs[ST] as usize & 0x60) << 9) + pc;
+                        let mut e = blocks.entry(key);
+                        if e == jit::COLD {
+                            let maps = Maps {
+                                read: &self.rmap,
+                                write: &self.wmap,
+                            };
+                            // (A block made now runs at once.)
+                            blocks.count(key, &ops, &self.words, &maps);
+                            e = blocks.entry(key);
+                        }
+                        if e != jit::COLD && e != jit::NEVER {
+                            let b = blocks.block(e);
+                            if left >= b.max_cycles {
+                                // SAFETY: a block of this program, which
+                                // has not changed since it was compiled
+                                // (`jit::Cache::clear`), given this chip;
+                                // it touches only the fields `jit/codegen.rs`
+                                // names, none of them borrowed here.
+                                #[allow(unsafe_code)]
+                                let r = unsafe { (b.run)(self, w as u32, z as u32, fx) };
+                                let x = Exit::unpack(r);
+                                (pc, w, z, fx) = (x.pc, x.w, x.z, x.fx);
+                                left -= x.cycles;
+                                code = copy_of(&ops, self.regs[ST]);
+                                if left <= 0 {
+                                    break;
+                                }
+                                if !x.side {
+                                    continue;
+                                }
+                            }
+                        }
+                    }
                 }
                 let at = pc as u16;
                 let start = now!();

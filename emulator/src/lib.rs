@@ -33,6 +33,7 @@ mod debug;
 mod exec;
 pub mod image;
 pub mod isa;
+mod jit;
 pub mod loader;
 pub mod log;
 pub mod mcu;
@@ -46,5 +47,6 @@ pub mod sfr;
 pub mod trace;
 
 pub use debug::{Predecoded, WatchHit, WatchKind, WatchMark};
+pub use jit::Engine;
 pub use mcu::{Mcu, McuOptions, NoObserver, Observer, ResetKind, Step, StopReason, Warning};
 pub use part::Part;

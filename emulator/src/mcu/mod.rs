@@ -306,6 +306,8 @@ pub struct Mcu {
     /// Coverage and profile counters, kept by the hot loop when attached
     /// (`profile.rs`).
     pub(crate) prof: Option<Box<Profile>>,
+    /// The translated blocks (`jit/`), made while the hot loop runs.
+    pub(crate) jit: crate::jit::Cache,
 }
 
 impl Mcu {
@@ -368,12 +370,40 @@ impl Mcu {
             isr_entry: None,
             marks: crate::debug::Marks::default(),
             prof: None,
+            jit: crate::jit::Cache::default(),
         };
         mcu.reset(ResetKind::PowerOn);
         if options.power_up_timers {
             mcu.power_on_timers();
         }
         mcu
+    }
+
+    /// Run instructions with `engine` from now on (see [`crate::Engine`];
+    /// the results are the same, only the speed differs).
+    pub fn set_engine(&mut self, engine: crate::Engine) {
+        self.jit.engine = engine;
+        self.jit.clear();
+    }
+
+    /// With the translator: how many times an instruction must start
+    /// before a block is compiled from it (default 1000, at least 1; a low
+    /// value makes tests and experiments translate short runs). Drops the
+    /// blocks made so far.
+    pub fn set_translation_threshold(&mut self, starts: u16) {
+        self.jit.hot = starts.max(1);
+        self.jit.clear();
+    }
+
+    /// How many translated blocks the chip holds now (a diagnostic: 0 with
+    /// the interpreter, and after any change of the program).
+    pub fn translated_blocks(&self) -> usize {
+        self.jit.blocks.as_ref().map_or(0, |b| b.len())
+    }
+
+    /// The engine this chip runs with.
+    pub fn engine(&self) -> crate::Engine {
+        self.jit.engine
     }
 
     /// Apply a reset. Registers take the value of the datasheet's POR or

@@ -37,8 +37,9 @@ impl Mcu {
                 continue;
             }
             let at_breakpoint = match (self.break_pc == u16::MAX, self.prof.is_some()) {
-                (true, false) => self.run_fast::<O, false, false>(obs),
-                (false, false) => self.run_fast::<O, true, false>(obs),
+                (true, false) if !O::ACTIVE && self.jit.wanted() => self.run_translated(obs),
+                (true, false) => self.run_fast::<O, false, false, false>(obs, None),
+                (false, false) => self.run_fast::<O, true, false, false>(obs, None),
                 (_, true) => self.run_counted(obs),
             };
             if at_breakpoint {
@@ -52,10 +53,26 @@ impl Mcu {
     #[inline(never)]
     fn run_counted<O: Observer>(&mut self, obs: &mut O) -> bool {
         if self.break_pc == u16::MAX {
-            self.run_fast::<O, false, true>(obs)
+            self.run_fast::<O, false, true, false>(obs, None)
         } else {
-            self.run_fast::<O, true, true>(obs)
+            self.run_fast::<O, true, true, false>(obs, None)
         }
+    }
+
+    /// [`Mcu::run_fast`] entering the translated blocks (`jit/`), out of
+    /// line like [`Mcu::run_counted`]. The blocks go back to the chip
+    /// unless the program changed meanwhile.
+    #[inline(never)]
+    fn run_translated<O: Observer>(&mut self, obs: &mut O) -> bool {
+        let generation = self.jit.generation;
+        let Some(mut blocks) = self.jit.take() else {
+            return self.run_fast::<O, false, false, false>(obs, None);
+        };
+        let stop = self.run_fast::<O, false, false, true>(obs, Some(&mut blocks));
+        if self.jit.generation == generation {
+            self.jit.blocks = Some(blocks);
+        }
+        stop
     }
 
     /// Everything that is not an ordinary instruction: due peripheral

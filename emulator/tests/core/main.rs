@@ -8,11 +8,13 @@
 //!   indirect addressing), bank 0 with every ALU instruction in `props`,
 //!   banks and INDF in `model`;
 //! - `fast_path`: the hot loop's cached state, observed and not;
+//! - `engine`: the translator against the interpreter on random programs;
 //! - `reset`: the SFR reset values; `hazards`: firmware hazard warnings;
 //! - `profile`: the hot loop's coverage and profile counters.
 //!
 //! Run one module with `cargo test -p picsim-emulator --test core insns::`.
 
+mod engine;
 mod fast_path;
 mod hazards;
 mod insns;
