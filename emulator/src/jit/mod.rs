@@ -303,7 +303,7 @@ impl Blocks {
     fn compile(&mut self, key: usize, ops: &[Op], words: &[u16], maps: &Maps) {
         let (bank, pc) = ((key / BANK_STRIDE) as u16, (key % BANK_STRIDE) as u16);
         let entry = match region::build(ops, words, maps, pc, bank) {
-            Some(r) if self.blocks.len() < MAX_BLOCKS => match self.translate(&r) {
+            Some(r) if r.items.len() >= region::MIN_ITEMS && self.blocks.len() < MAX_BLOCKS => match self.translate(&r) {
                 Some(run) => {
                     self.blocks.push(Block {
                         run,

@@ -47,6 +47,11 @@ use crate::sfr::addr;
 /// the cycles a block may need, [`Region::max_cycles`]).
 pub(super) const MAX_ITEMS: usize = 48;
 
+/// The fewest a region is compiled with: entering a block and leaving it
+/// costs about as much as interpreting four instructions, so a shorter
+/// region stays interpreted.
+pub(super) const MIN_ITEMS: usize = 4;
+
 /// How an instruction of a region ends (see the module doc).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Shape {
