@@ -270,6 +270,10 @@ pub struct Mcu {
     /// Bit `i` set when `deadlines[i]` may be scheduled (clear: it is
     /// `u64::MAX`), so the slow path scans only the armed events.
     pub(crate) armed: u32,
+    /// Counts the changes of `deadlines` by [`Mcu::schedule`],
+    /// [`Mcu::cancel`] and resets (wrapping): `service_due_events` knows
+    /// from it whether an event's handler changed the schedule.
+    pub(crate) sched_gen: u32,
     /// Earliest instruction boundary at which a pending interrupt is taken.
     pub(crate) irq_at: u64,
     pub(crate) asleep: bool,
@@ -347,6 +351,7 @@ impl Mcu {
             limit: 0,
             deadlines: [u64::MAX; EVENT_COUNT],
             armed: 0,
+            sched_gen: 0,
             irq_at: u64::MAX,
             asleep: false,
             pin_stop: false,
@@ -419,6 +424,7 @@ impl Mcu {
         self.irq_at = u64::MAX;
         self.deadlines = [u64::MAX; EVENT_COUNT];
         self.armed = 0;
+        self.sched_gen = self.sched_gen.wrapping_add(1);
         self.periph_reset(kind);
         self.next_event = self.cycle;
         if let Some(p) = self.prof.as_deref_mut() {

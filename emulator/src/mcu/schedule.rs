@@ -7,12 +7,15 @@ use crate::sfr::addr;
 
 impl Mcu {
     /// Forget what only the last [`Mcu::run_until`] left behind: its
-    /// limit and the next-event cache, which every run recomputes. Two
-    /// chips in the same state are then equal field by field (the
-    /// debugger's machine fingerprint compares their rendering).
+    /// limit, the next-event cache, which every run recomputes, and the
+    /// schedule's change count (meaningful only within one
+    /// `service_due_events`). Two chips in the same state are then equal
+    /// field by field (the debugger's machine fingerprint compares their
+    /// rendering).
     pub fn forget_run_limit(&mut self) {
         self.limit = 0;
         self.next_event = 0;
+        self.sched_gen = 0;
     }
 
     /// Run until the cycle counter reaches `limit` (see the module doc).
@@ -201,6 +204,7 @@ impl Mcu {
     pub(crate) fn schedule(&mut self, event: Event, cycle: u64) {
         self.deadlines[event as usize] = cycle;
         self.armed |= 1 << event as u32;
+        self.sched_gen = self.sched_gen.wrapping_add(1);
         if cycle < self.next_event {
             self.next_event = cycle;
         }
@@ -210,20 +214,50 @@ impl Mcu {
     pub(crate) fn cancel(&mut self, event: Event) {
         self.deadlines[event as usize] = u64::MAX;
         self.armed &= !(1 << event as u32);
+        self.sched_gen = self.sched_gen.wrapping_add(1);
+    }
+
+    /// The earliest scheduled event `(index, cycle)` as
+    /// [`Mcu::earliest_deadline`] finds it, and the earliest cycle among
+    /// the others (`u64::MAX` when there is none; the same cycle when
+    /// another event is due with it).
+    #[inline(always)]
+    fn two_earliest_deadlines(&self) -> (usize, u64, u64) {
+        let (mut i, mut at, mut next) = (0, u64::MAX, u64::MAX);
+        let mut armed = self.armed;
+        while armed != 0 {
+            let j = armed.trailing_zeros() as usize;
+            armed &= armed - 1;
+            let d = self.deadlines[j];
+            if d < at {
+                (i, next, at) = (j, at, d);
+            } else {
+                next = next.min(d);
+            }
+        }
+        (i, at, next)
     }
 
     /// Service every event due at the current cycle, earliest first (the
     /// lowest index among equal cycles); an event's handler may schedule
     /// another, due at once. Returns the earliest deadline left (after now).
+    ///
+    /// One scan of the armed events finds the earliest and the next
+    /// deadline; when the handler neither scheduled nor cancelled anything
+    /// (`sched_gen` unchanged) the next one is the earliest left, without a
+    /// second scan.
     pub(crate) fn service_due_events(&mut self) -> u64 {
-        loop {
-            let (i, at) = self.earliest_deadline();
-            if at > self.cycle {
-                return at;
-            }
+        let (mut i, mut at, mut next) = self.two_earliest_deadlines();
+        while at <= self.cycle {
             self.deadlines[i] = u64::MAX;
             self.armed &= !(1 << i);
+            let gen = self.sched_gen;
             self.service_event(Event::ALL[i], at);
+            if self.sched_gen == gen && next > self.cycle {
+                return next;
+            }
+            (i, at, next) = self.two_earliest_deadlines();
         }
+        at
     }
 }
