@@ -88,8 +88,23 @@ impl Mcu {
 
     /// Set flag bits in a flag register (INTCON, PIR1, PIR2) from hardware,
     /// visible from cycle `visible`.
+    ///
+    /// A flag of INTCON, PIR1 or PIR2 whose enable bit is clear (ADIF with
+    /// ADIE clear) changes neither the interrupt condition nor the line,
+    /// which every change of an enable bit, of GIE or of the sleep state
+    /// has already brought up to date (`update_irq`): then, unless the
+    /// profile counters record the sources, nothing else is recomputed.
     pub(crate) fn raise_flag(&mut self, reg: u16, mask: u8, visible: u64) {
         self.regs[reg as usize] |= mask;
+        let enable = match reg {
+            addr::INTCON => self.regs[addr::INTCON as usize] >> 3,
+            addr::PIR1 => self.regs[addr::PIE1 as usize],
+            addr::PIR2 => self.regs[addr::PIE2 as usize],
+            _ => 0xFF,
+        };
+        if mask & enable == 0 && self.prof.is_none() {
+            return;
+        }
         self.update_irq(visible);
     }
 
