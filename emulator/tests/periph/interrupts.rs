@@ -170,6 +170,34 @@ fn software_set_flags_of_unmodelled_sources_interrupt() {
     }
 }
 
+/// A flag the hardware raises while its enable bit is clear (ADIF with
+/// ADIE clear, T0IF with T0IE clear) requests nothing (`raise_flag` then
+/// leaves the line alone); enabling it later by software at cycle c
+/// requests the interrupt from c + 1, as a software-set flag would.
+#[test]
+fn a_flag_raised_while_disabled_interrupts_once_enabled() {
+    // ADIF at 96 (Fosc/32 from GO at 0), GIE and PEIE set, ADIE clear.
+    let mut m = base(0, 0);
+    m.write(addr::ADCON0, 0x81);
+    m.write(addr::ADCON0, 0x85);
+    let mut o = Acks::default();
+    m.run_until_with(200, &mut o);
+    assert!(o.acks.is_empty(), "ADIE clear: no interrupt");
+    assert_eq!(m.peek(addr::PIR1) & 0x40, 0x40, "ADIF set at 96");
+    m.write(addr::PIE1, 0x40);
+    expect_latency(m, 201, addr::PIR1, 0x40);
+    // T0IF at 256 (1:1), GIE set, T0IE clear.
+    let mut m = idle_chip();
+    m.write(addr::OPTION_REG, 0x88);
+    m.write(addr::INTCON, 0x80);
+    let mut o = Acks::default();
+    m.run_until_with(300, &mut o);
+    assert!(o.acks.is_empty(), "T0IE clear: no interrupt");
+    assert_eq!(m.peek(addr::INTCON) & 0x04, 0x04, "T0IF set at 256");
+    m.write(addr::INTCON, 0xA4);
+    expect_latency(m, 301, addr::INTCON, 0x04);
+}
+
 #[test]
 fn peie_gates_peripheral_sources() {
     let mut m = idle_chip();
