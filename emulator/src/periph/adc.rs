@@ -33,6 +33,33 @@ pub(crate) struct Adc {
     channel: u8,
     /// What a start takes from the clock and ADCS2:ADCS0.
     timing: Timing,
+    /// What a start takes from the pins, ADCON1 and VDD.
+    inputs: Inputs,
+}
+
+/// The input voltage and the references a conversion start sampled, kept
+/// while nothing they depend on changes: valid from that start until the
+/// next pin or port change (`port_config_changed`), board voltage, supply
+/// voltage, SFR write other than ADCON0's, debugger store or reset
+/// ([`Mcu::adc_inputs_changed`]); a start on another channel samples
+/// afresh. Also the result of the last conversion, by the exact sample and
+/// references it came from. Its rendering is constant, like [`Timing`]'s.
+#[derive(Clone, Copy, Default)]
+struct Inputs {
+    /// `channel`, `sample` and `vref` are what a start would sample now.
+    valid: bool,
+    channel: u8,
+    sample: f64,
+    vref: (f64, f64),
+    /// The bits of (sample, Vref+, Vref-) of the last completed
+    /// conversion, and its 10-bit result.
+    result: Option<([u64; 3], u16)>,
+}
+
+impl std::fmt::Debug for Inputs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Inputs(cache)")
+    }
 }
 
 /// What a conversion start needs from the clock and the A/D clock select:
@@ -203,21 +230,55 @@ impl Mcu {
         if let Some(tad_ns) = timing.tad_short {
             self.warn(Warning::AdcTadTooShort { cycle: now, tad_ns });
         }
-        self.p.adc.sample = self.pin_voltage(channel_pin(ch));
+        let inputs = self.p.adc.inputs;
+        let (sample, vref) = if inputs.valid && inputs.channel == ch {
+            (inputs.sample, inputs.vref)
+        } else {
+            let sampled = (self.pin_voltage(channel_pin(ch)), self.adc_vrefs());
+            self.p.adc.inputs = Inputs {
+                valid: true,
+                channel: ch,
+                sample: sampled.0,
+                vref: sampled.1,
+                ..inputs
+            };
+            sampled
+        };
+        self.p.adc.sample = sample;
         self.p.adc.channel = ch;
-        self.p.adc.vref = self.adc_vrefs();
+        self.p.adc.vref = vref;
         self.schedule(Event::AdcDone, now + timing.cycles);
+    }
+
+    /// Something a conversion start samples may have changed: the next
+    /// start samples the pin and the references afresh (see `Inputs`).
+    #[inline(always)]
+    pub(crate) fn adc_inputs_changed(&mut self) {
+        self.p.adc.inputs.valid = false;
+    }
+
+    /// The 10-bit result of converting `sample` against `(plus, minus)`.
+    fn adc_code(sample: f64, (plus, minus): (f64, f64)) -> u16 {
+        let span = plus - minus;
+        if span <= 0.0 {
+            0
+        } else {
+            // Clamped first, the cast's truncation is the floor.
+            ((sample - minus) * 1024.0 / span).clamp(0.0, 1023.0) as u16
+        }
     }
 
     /// The conversion ends at cycle `at`.
     pub(crate) fn adc_done(&mut self, at: u64) {
-        let (plus, minus) = self.p.adc.vref;
-        let span = plus - minus;
-        let code = if span <= 0.0 {
-            0
-        } else {
-            // Clamped first, the cast's truncation is the floor.
-            ((self.p.adc.sample - minus) * 1024.0 / span).clamp(0.0, 1023.0) as u16
+        let (sample, vref) = (self.p.adc.sample, self.p.adc.vref);
+        let key = [sample.to_bits(), vref.0.to_bits(), vref.1.to_bits()];
+        let code = match self.p.adc.inputs.result {
+            Some((k, code)) if k == key => code,
+            _ => {
+                let code = Self::adc_code(sample, vref);
+                self.p.adc.inputs.result = Some((key, code));
+                code
+            }
         };
         let (hi, lo) = if self.regs[addr::ADCON1 as usize] & 0x80 != 0 {
             ((code >> 8) as u8, code as u8)

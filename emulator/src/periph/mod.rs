@@ -242,6 +242,9 @@ macro_rules! peripherals {
             }
 
             fn write_sfr_now(&mut self, a: u16, v: u8) {
+                if a != addr::ADCON0 {
+                    self.adc_inputs_changed();
+                }
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::write(self, a, v),
                     $(Owner::$m => <$ty as Peripheral>::write(self, a, v),)*
@@ -254,6 +257,7 @@ macro_rules! peripherals {
             /// bases) follows, no side effect such as a jump, a prescaler
             /// clear or a conversion start.
             pub(crate) fn poke_sfr(&mut self, a: u16, v: u8) {
+                self.adc_inputs_changed();
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::poke(self, a, v),
                     $(Owner::$m => <$ty as Peripheral>::poke(self, a, v),)*
@@ -491,6 +495,14 @@ impl Mcu {
     /// The stored value of an SFR within its implemented bits.
     pub(crate) fn stored_sfr(&self, a: u16) -> u8 {
         self.regs[a as usize] & implemented(a)
+    }
+
+    /// A pin level or voltage, the port configuration or VDD may have
+    /// changed: what a peripheral sampled from them before is stale (the
+    /// A/D converter's inputs, `adc.rs`).
+    #[inline(always)]
+    pub(crate) fn analog_inputs_changed(&mut self) {
+        self.adc_inputs_changed();
     }
 
     /// Plain masked store into an SFR's slot.

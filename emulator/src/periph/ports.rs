@@ -183,6 +183,7 @@ impl Mcu {
     /// OPTION_REG, peripheral pin ownership or external levels; record edges
     /// of watched pins and raise INTF/RBIF/T0CKI edges.
     pub(crate) fn port_config_changed(&mut self) {
+        self.analog_inputs_changed();
         if self.p.ports.volts.is_empty() {
             self.p.ports.volts = vec![0.0; 40];
         }
@@ -437,6 +438,7 @@ impl Mcu {
             self.p.ports.volts = vec![0.0; 40];
         }
         self.p.ports.volts[pin.index()] = volts;
+        self.analog_inputs_changed();
         if self.p.comparator.on && pin.port == Port::A && pin.bit < 4 {
             self.cmp_update(self.cycle);
         }

@@ -99,6 +99,7 @@ impl Mcu {
     /// the start-up timers ran out (see the module table).
     pub fn set_supply_voltage(&mut self, volts: f64) {
         self.options.vdd = volts;
+        self.analog_inputs_changed();
         if self.p.comparator.on {
             self.cmp_update(self.cycle);
         }

@@ -137,6 +137,64 @@ fn adc_go_done_clears_after_12_tad_for_every_adcs() {
     }
 }
 
+/// A conversion start reuses the pin voltage and references the previous
+/// start sampled while nothing they depend on changed (`adc.rs`, `Inputs`):
+/// between conversions on one chip, each input changes in turn (the pin's
+/// voltage, ADCS2:ADCS0, PCFG with an external Vref+, Vref+'s voltage, the
+/// pin as an output driving 1 and 0, VDD, the channel), and every result
+/// and completion cycle is the datasheet's (§11: 12 TAD after GO;
+/// result = floor(Vin · 1024 / (Vref+ - Vref-)), clamped to 1023), as
+/// from a chip that sampled afresh.
+#[test]
+fn adc_inputs_sampled_again_after_every_change_between_conversions() {
+    let mut m = idle_chip();
+    let an = |n| Pin::new(Port::A, n).unwrap();
+    let mut at = 1000;
+    run_to(&mut m, at);
+    // (what changes, ADCON0 with GO, conversion cycles, result)
+    let mut convert = |m: &mut picsim_emulator::Mcu, what: &str, adcon0: u8, tcy: u64, code: u16| {
+        m.write(addr::ADCON0, adcon0 & !0x04);
+        m.write(addr::ADCON0, adcon0 | 0x04);
+        run_to(m, at + tcy - 1);
+        assert_eq!(m.peek(addr::ADCON0) & 0x04, 0x04, "{what}: converting");
+        run_to(m, at + tcy);
+        assert_eq!(m.peek(addr::ADCON0) & 0x04, 0, "{what}: done after {tcy}");
+        let got = u16::from_le_bytes([m.peek(addr::ADRESL), m.peek(addr::ADRESH)]);
+        assert_eq!(got, code, "{what}");
+        at += tcy + 100;
+        run_to(m, at);
+    };
+    m.write(addr::ADCON1, 0x8E); // right justified, AN0 only, Vref = VDD
+    m.set_pin_voltage(an(0), 2.5);
+    convert(&mut m, "first", 0x81, 96, 512); // Fosc/32: TAD = 8 Tcy
+    convert(&mut m, "same inputs", 0x81, 96, 512);
+    m.set_pin_voltage(an(0), 1.25);
+    convert(&mut m, "pin voltage", 0x81, 96, 256);
+    convert(&mut m, "ADCS1:0 = Fosc/8", 0x41, 24, 256);
+    m.write(addr::ADCON1, 0x85); // PCFG 0101: AN0, AN1 analog, Vref+ = AN3
+    m.set_pin_voltage(an(3), 2.5);
+    convert(&mut m, "Vref+ = AN3", 0x41, 24, 512);
+    m.set_pin_voltage(an(3), 5.0);
+    convert(&mut m, "Vref+ voltage", 0x41, 24, 256);
+    m.write(addr::ADCON1, 0xC5); // ADCS2: Fosc/16
+    convert(&mut m, "ADCS2", 0x41, 48, 256);
+    m.write(addr::TRISA, 0xFE);
+    m.write(addr::PORTA, 0x01);
+    convert(&mut m, "AN0 an output at 1", 0x41, 48, 1023);
+    m.write(addr::PORTA, 0x00);
+    convert(&mut m, "AN0 an output at 0", 0x41, 48, 0);
+    m.write(addr::TRISA, 0xFF);
+    m.write(addr::ADCON1, 0x8E);
+    m.set_pin_voltage(an(0), 2.25);
+    convert(&mut m, "2.25 V of 5 V", 0x81, 96, 460);
+    m.set_supply_voltage(4.5);
+    convert(&mut m, "VDD", 0x81, 96, 512);
+    m.write(addr::ADCON1, 0x80); // AN0-AN7 analog
+    m.set_pin_voltage(an(1), 3.375);
+    convert(&mut m, "channel AN1", 0x89, 96, 768);
+    convert(&mut m, "channel AN0", 0x81, 96, 512);
+}
+
 #[test]
 fn adc_acquisition_warning_and_left_justify() {
     let mut m = idle_chip();
