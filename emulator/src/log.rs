@@ -43,6 +43,23 @@ impl<T> Log<T> {
         }
     }
 
+    /// [`Log::push`] of what `t` makes, made only when the log has room.
+    #[inline(always)]
+    pub fn push_with(&mut self, t: impl FnOnce() -> T) {
+        if self.entries.len() < self.capacity {
+            self.append(t());
+        } else {
+            self.dropped += 1;
+        }
+    }
+
+    /// Append `t` to a log with room (out of line: the caller stays light).
+    #[cold]
+    #[inline(never)]
+    fn append(&mut self, t: T) {
+        self.entries.push(t);
+    }
+
     /// The entries held, oldest first.
     pub fn entries(&self) -> &[T] {
         &self.entries
@@ -89,5 +106,20 @@ mod tests {
         assert_eq!(l.dropped(), 2);
         l.clear();
         assert!(l.entries().is_empty());
+    }
+
+    #[test]
+    fn push_with_makes_the_entry_only_when_there_is_room() {
+        let mut l = Log::new(2);
+        let mut made = 0;
+        for i in 0..5 {
+            l.push_with(|| {
+                made += 1;
+                i
+            });
+        }
+        assert_eq!(l.entries(), &[0, 1]);
+        assert_eq!(l.dropped(), 3);
+        assert_eq!(made, 2, "a full log makes nothing");
     }
 }

@@ -558,4 +558,12 @@ impl Mcu {
     pub(crate) fn warn(&mut self, w: Warning) {
         self.warnings.push(w);
     }
+
+    /// Push the warning `w` makes, made only when the log has room (a
+    /// full log just counts it: a warning every A/D conversion costs a
+    /// count).
+    #[inline(always)]
+    pub(crate) fn warn_with(&mut self, w: impl FnOnce() -> Warning) {
+        self.warnings.push_with(w);
+    }
 }

@@ -68,8 +68,9 @@ impl std::fmt::Debug for Inputs {
 /// differ only in it render (and fingerprint) alike.
 #[derive(Clone, Copy, Default)]
 struct Timing {
-    /// `(clock_hz, ADCS2:ADCS0)` the rest holds for; `None` before the first.
-    key: Option<(u32, u8)>,
+    /// [`timing_key`] of the clock and ADCS2:ADCS0 the rest holds for; 0
+    /// (no key) before the first.
+    key: u64,
     /// Tacq (DS39582 Eq. 11-1) in instruction cycles.
     tacq: u64,
     /// TAD in ns when below 1.6 µs (param. 130), else `None`.
@@ -82,6 +83,11 @@ impl std::fmt::Debug for Timing {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("Timing(cache)")
     }
+}
+
+/// The timing cache's key for a clock and ADCS2:ADCS0 (never 0).
+fn timing_key(clock_hz: u32, adcs: u8) -> u64 {
+    (u64::from(clock_hz) << 8 | u64::from(adcs)) + 1
 }
 
 /// One completed conversion (the event trace's `adc` line).
@@ -141,24 +147,32 @@ impl Mcu {
 
     /// The conversion timing for the present clock and ADCS2:ADCS0, from
     /// the cache when it holds them.
-    fn adc_timing(&mut self) -> Timing {
-        let key = Some((self.options.clock_hz, self.adcs()));
+    #[inline(always)]
+    fn adc_timing(&mut self) -> &Timing {
+        let key = timing_key(self.options.clock_hz, self.adcs());
         if self.p.adc.timing.key != key {
-            let tad = self.adc_tad_tosc();
-            let tad_ns = match tad {
-                Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
-                None => RC_TAD_NS as u32,
-            };
-            self.p.adc.timing = Timing {
-                key,
-                tacq: (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000),
-                tad_short: (tad_ns < 1_600).then_some(tad_ns),
-                // Param. 134: with the RC clock one Tcy passes before the
-                // A/D clock starts.
-                cycles: u64::from(tad.is_none()) + self.conversion_cycles(tad),
-            };
+            self.adc_timing_fill(key);
         }
-        self.p.adc.timing
+        &self.p.adc.timing
+    }
+
+    /// Fill the timing cache for `key` (the clock and ADCS2:ADCS0 changed).
+    #[cold]
+    #[inline(never)]
+    fn adc_timing_fill(&mut self, key: u64) {
+        let tad = self.adc_tad_tosc();
+        let tad_ns = match tad {
+            Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
+            None => RC_TAD_NS as u32,
+        };
+        self.p.adc.timing = Timing {
+            key,
+            tacq: (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000),
+            tad_short: (tad_ns < 1_600).then_some(tad_ns),
+            // Param. 134: with the RC clock one Tcy passes before the
+            // A/D clock starts.
+            cycles: u64::from(tad.is_none()) + self.conversion_cycles(tad),
+        };
     }
 
     /// Instruction cycles of one 12-TAD conversion with TAD = `tad`
@@ -216,38 +230,43 @@ impl Mcu {
         }
     }
 
+    /// GO set with ADON: check the acquisition time and TAD (warnings),
+    /// sample the input and the references, schedule the result.
     pub(crate) fn adc_start(&mut self, now: u64) {
         let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
         let elapsed = now - self.p.adc.acquiring_since;
-        let timing = self.adc_timing();
-        if elapsed < timing.tacq {
-            self.warn(Warning::AdcAcquisition {
+        let t = self.adc_timing();
+        let (short, tad_short, cycles) = (elapsed < t.tacq, t.tad_short, t.cycles);
+        if short {
+            self.warn_with(|| Warning::AdcAcquisition {
                 cycle: now,
                 channel: ch,
                 elapsed_cycles: elapsed,
             });
         }
-        if let Some(tad_ns) = timing.tad_short {
-            self.warn(Warning::AdcTadTooShort { cycle: now, tad_ns });
+        if let Some(tad_ns) = tad_short {
+            self.warn_with(|| Warning::AdcTadTooShort { cycle: now, tad_ns });
         }
-        let inputs = self.p.adc.inputs;
-        let (sample, vref) = if inputs.valid && inputs.channel == ch {
-            (inputs.sample, inputs.vref)
-        } else {
-            let sampled = (self.pin_voltage(channel_pin(ch)), self.adc_vrefs());
-            self.p.adc.inputs = Inputs {
-                valid: true,
-                channel: ch,
-                sample: sampled.0,
-                vref: sampled.1,
-                ..inputs
-            };
-            sampled
-        };
-        self.p.adc.sample = sample;
-        self.p.adc.channel = ch;
-        self.p.adc.vref = vref;
-        self.schedule(Event::AdcDone, now + timing.cycles);
+        let inputs = &self.p.adc.inputs;
+        if !(inputs.valid && inputs.channel == ch) {
+            self.adc_sample_inputs(ch);
+        }
+        let adc = &mut self.p.adc;
+        adc.sample = adc.inputs.sample;
+        adc.vref = adc.inputs.vref;
+        adc.channel = ch;
+        self.schedule(Event::AdcDone, now + cycles);
+    }
+
+    /// Sample channel `ch`'s pin voltage and the references into the
+    /// inputs cache.
+    #[cold]
+    #[inline(never)]
+    fn adc_sample_inputs(&mut self, ch: u8) {
+        let (sample, vref) = (self.pin_voltage(channel_pin(ch)), self.adc_vrefs());
+        let inputs = &mut self.p.adc.inputs;
+        (inputs.valid, inputs.channel) = (true, ch);
+        (inputs.sample, inputs.vref) = (sample, vref);
     }
 
     /// Something a conversion start samples may have changed: the next
