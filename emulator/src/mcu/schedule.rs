@@ -112,7 +112,9 @@ impl Mcu {
                     p.interrupt(start, cycle, depth);
                 }
                 obs.step(self, Step::Interrupt { cycle: start, ret });
-                self.recompute_next_event();
+                // The acknowledge changed no deadline (the observer sees
+                // the chip read-only).
+                self.set_next_event(earliest);
                 return None;
             }
         }
@@ -246,6 +248,7 @@ impl Mcu {
     /// deadline; when the handler neither scheduled nor cancelled anything
     /// (`sched_gen` unchanged) the next one is the earliest left, without a
     /// second scan.
+    #[inline(always)]
     pub(crate) fn service_due_events(&mut self) -> u64 {
         let (mut i, mut at, mut next) = self.two_earliest_deadlines();
         while at <= self.cycle {

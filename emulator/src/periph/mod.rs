@@ -242,7 +242,7 @@ macro_rules! peripherals {
             }
 
             fn write_sfr_now(&mut self, a: u16, v: u8) {
-                if a != addr::ADCON0 {
+                if !keeps_analog_inputs(a) {
                     self.adc_inputs_changed();
                 }
                 match OWNERS[(a & 0x1FF) as usize] {
@@ -440,6 +440,18 @@ const fn check_links() {
         }
         i += 1;
     }
+}
+
+/// SFRs whose instruction writes change no pin level or voltage, no
+/// analog configuration and no reference (ADCON0 itself, PCLATH and the
+/// interrupt flags and enables): the A/D converter's sampled inputs stay
+/// valid across them (`adc.rs`, `Inputs`); every other SFR write
+/// invalidates them.
+fn keeps_analog_inputs(a: u16) -> bool {
+    matches!(
+        a,
+        addr::ADCON0 | addr::PCLATH | addr::INTCON | addr::PIR1 | addr::PIR2 | addr::PIE1 | addr::PIE2
+    )
 }
 
 /// SFRs declared [`Path::PlainRead`] by their owner, by canonical address.
