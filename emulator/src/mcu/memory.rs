@@ -134,14 +134,23 @@ impl Mcu {
         }
         let a = slot & 0x1FF;
         if a == addr::INDF {
-            let t = self.indirect_addr();
-            // INDF through FSR pointing at INDF (any bank) reads 0.
-            if self.wmap[t as usize] == SPECIAL | addr::INDF {
-                return 0;
-            }
-            return self.read_abs(t);
+            return self.read_indirect();
         }
         self.read_sfr(a)
+    }
+
+    /// An instruction's read of INDF that reaches an SFR (`exec.rs`
+    /// resolves INDF to plain storage itself). Out of line, so that the
+    /// SFR reads above save no registers.
+    #[cold]
+    #[inline(never)]
+    fn read_indirect(&mut self) -> u8 {
+        let t = self.indirect_addr();
+        // INDF through FSR pointing at INDF (any bank) reads 0.
+        if self.wmap[t as usize] == SPECIAL | addr::INDF {
+            return 0;
+        }
+        self.read_abs(t)
     }
 
     #[cold]
@@ -154,12 +163,20 @@ impl Mcu {
         }
         let a = slot & 0x1FF;
         if a == addr::INDF {
-            let t = self.indirect_addr();
-            if self.wmap[t as usize] != SPECIAL | addr::INDF {
-                self.write_abs(t, v);
-            }
-            return;
+            return self.write_indirect(v);
         }
         self.write_sfr(a, v);
+    }
+
+    /// An instruction's write of INDF that reaches an SFR (see
+    /// [`Mcu::read_indirect`]); through FSR pointing at INDF it does
+    /// nothing.
+    #[cold]
+    #[inline(never)]
+    fn write_indirect(&mut self, v: u8) {
+        let t = self.indirect_addr();
+        if self.wmap[t as usize] != SPECIAL | addr::INDF {
+            self.write_abs(t, v);
+        }
     }
 }
