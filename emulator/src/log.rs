@@ -60,6 +60,20 @@ impl<T> Log<T> {
         self.entries.push(t);
     }
 
+    /// True when the next entry would be dropped.
+    #[inline(always)]
+    pub fn is_full(&self) -> bool {
+        self.entries.len() >= self.capacity
+    }
+
+    /// Count an entry that a full log drops without making it (see
+    /// [`Log::is_full`]).
+    #[inline(always)]
+    pub fn count_dropped(&mut self) {
+        debug_assert!(self.is_full());
+        self.dropped += 1;
+    }
+
     /// The entries held, oldest first.
     pub fn entries(&self) -> &[T] {
         &self.entries
@@ -121,5 +135,8 @@ mod tests {
         assert_eq!(l.entries(), &[0, 1]);
         assert_eq!(l.dropped(), 3);
         assert_eq!(made, 2, "a full log makes nothing");
+        assert!(l.is_full());
+        l.count_dropped();
+        assert_eq!((l.entries().len(), l.dropped()), (2, 4));
     }
 }

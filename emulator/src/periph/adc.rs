@@ -232,7 +232,40 @@ impl Mcu {
 
     /// GO set with ADON: check the acquisition time and TAD (warnings),
     /// sample the input and the references, schedule the result.
+    ///
+    /// The common case inline, with no call: timing and inputs cached, TAD
+    /// long enough, and no Tacq warning to record (acquired long enough,
+    /// or the warning log full: a count); else [`Mcu::adc_start_checked`].
+    #[inline(always)]
     pub(crate) fn adc_start(&mut self, now: u64) {
+        let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
+        let elapsed = now - self.p.adc.acquiring_since;
+        let key = timing_key(self.options.clock_hz, self.adcs());
+        let adc = &self.p.adc;
+        let (t, inputs) = (&adc.timing, &adc.inputs);
+        let short = elapsed < t.tacq;
+        if t.key != key
+            || t.tad_short.is_some()
+            || !(inputs.valid && inputs.channel == ch)
+            || (short && !self.warnings.is_full())
+        {
+            return self.adc_start_checked(now);
+        }
+        let cycles = t.cycles;
+        if short {
+            self.warnings.count_dropped();
+        }
+        let adc = &mut self.p.adc;
+        adc.sample = adc.inputs.sample;
+        adc.vref = adc.inputs.vref;
+        adc.channel = ch;
+        self.schedule(Event::AdcDone, now + cycles);
+    }
+
+    /// [`Mcu::adc_start`] with the caches filled and the warnings made.
+    #[cold]
+    #[inline(never)]
+    fn adc_start_checked(&mut self, now: u64) {
         let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
         let elapsed = now - self.p.adc.acquiring_since;
         let t = self.adc_timing();
