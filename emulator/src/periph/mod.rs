@@ -629,6 +629,7 @@ impl Mcu {
     }
 
     /// Handle a due event that was scheduled for cycle `at`.
+    #[inline(always)]
     pub(crate) fn service_event(&mut self, e: Event, at: u64) {
         match e {
             Event::CoreStall => self.ee_stall(at),
