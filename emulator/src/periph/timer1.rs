@@ -93,11 +93,29 @@ impl Timer1 {
     }
 
     /// TMR1 at `now`.
+    #[inline(always)]
     pub(crate) fn value_at(&self, now: u64, cps: u64) -> u16 {
         if now < self.hold_until {
             return self.hold_value;
         }
-        ((self.ticks_at(now, cps) >> self.shift) & 0xFFFF) as u16
+        if self.clock == Clock::Osc {
+            return self.osc_value_at(now, cps);
+        }
+        self.count_of(self.ticks_at(now, cps))
+    }
+
+    /// [`Timer1::value_at`] on the T1OSC clock (out of line: its 128-bit
+    /// division would make every TMR1 read save registers).
+    #[cold]
+    #[inline(never)]
+    fn osc_value_at(&self, now: u64, cps: u64) -> u16 {
+        self.count_of(self.ticks_at(now, cps))
+    }
+
+    /// TMR1 for a tick count.
+    #[inline(always)]
+    fn count_of(&self, ticks: u64) -> u16 {
+        ((ticks >> self.shift) & 0xFFFF) as u16
     }
 }
 
