@@ -40,7 +40,8 @@ pub(crate) struct Adc {
 /// The input voltage and the references a conversion start sampled, kept
 /// while nothing they depend on changes: valid from that start until the
 /// next pin or port change (`port_config_changed`), board voltage, supply
-/// voltage, SFR write other than ADCON0's, debugger store or reset
+/// voltage, SFR write (but of ADCON0, PCLATH and the interrupt registers:
+/// `keeps_analog_inputs`), debugger store or reset
 /// ([`Mcu::adc_inputs_changed`]); a start on another channel samples
 /// afresh. Also the result of the last conversion, by the exact sample and
 /// references it came from. Its rendering is constant, like [`Timing`]'s.

@@ -450,7 +450,13 @@ const fn check_links() {
 fn keeps_analog_inputs(a: u16) -> bool {
     matches!(
         a,
-        addr::ADCON0 | addr::PCLATH | addr::INTCON | addr::PIR1 | addr::PIR2 | addr::PIE1 | addr::PIE2
+        addr::ADCON0
+            | addr::PCLATH
+            | addr::INTCON
+            | addr::PIR1
+            | addr::PIR2
+            | addr::PIE1
+            | addr::PIE2
     )
 }
 

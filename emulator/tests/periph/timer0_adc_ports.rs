@@ -152,18 +152,19 @@ fn adc_inputs_sampled_again_after_every_change_between_conversions() {
     let mut at = 1000;
     run_to(&mut m, at);
     // (what changes, ADCON0 with GO, conversion cycles, result)
-    let mut convert = |m: &mut picsim_emulator::Mcu, what: &str, adcon0: u8, tcy: u64, code: u16| {
-        m.write(addr::ADCON0, adcon0 & !0x04);
-        m.write(addr::ADCON0, adcon0 | 0x04);
-        run_to(m, at + tcy - 1);
-        assert_eq!(m.peek(addr::ADCON0) & 0x04, 0x04, "{what}: converting");
-        run_to(m, at + tcy);
-        assert_eq!(m.peek(addr::ADCON0) & 0x04, 0, "{what}: done after {tcy}");
-        let got = u16::from_le_bytes([m.peek(addr::ADRESL), m.peek(addr::ADRESH)]);
-        assert_eq!(got, code, "{what}");
-        at += tcy + 100;
-        run_to(m, at);
-    };
+    let mut convert =
+        |m: &mut picsim_emulator::Mcu, what: &str, adcon0: u8, tcy: u64, code: u16| {
+            m.write(addr::ADCON0, adcon0 & !0x04);
+            m.write(addr::ADCON0, adcon0 | 0x04);
+            run_to(m, at + tcy - 1);
+            assert_eq!(m.peek(addr::ADCON0) & 0x04, 0x04, "{what}: converting");
+            run_to(m, at + tcy);
+            assert_eq!(m.peek(addr::ADCON0) & 0x04, 0, "{what}: done after {tcy}");
+            let got = u16::from_le_bytes([m.peek(addr::ADRESL), m.peek(addr::ADRESH)]);
+            assert_eq!(got, code, "{what}");
+            at += tcy + 100;
+            run_to(m, at);
+        };
     m.write(addr::ADCON1, 0x8E); // right justified, AN0 only, Vref = VDD
     m.set_pin_voltage(an(0), 2.5);
     convert(&mut m, "first", 0x81, 96, 512); // Fosc/32: TAD = 8 Tcy
