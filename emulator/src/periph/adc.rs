@@ -33,6 +33,34 @@ pub(crate) struct Adc {
     channel: u8,
     /// What a start takes from the clock and ADCS2:ADCS0.
     timing: Timing,
+    /// What a start takes from the pins, ADCON1 and VDD.
+    inputs: Inputs,
+}
+
+/// The input voltage and the references a conversion start sampled, kept
+/// while nothing they depend on changes: valid from that start until the
+/// next pin or port change (`port_config_changed`), board voltage, supply
+/// voltage, SFR write (but of ADCON0, PCLATH and the interrupt registers:
+/// `keeps_analog_inputs`), debugger store or reset
+/// ([`Mcu::adc_inputs_changed`]); a start on another channel samples
+/// afresh. Also the result of the last conversion, by the exact sample and
+/// references it came from. Its rendering is constant, like [`Timing`]'s.
+#[derive(Clone, Copy, Default)]
+struct Inputs {
+    /// `channel`, `sample` and `vref` are what a start would sample now.
+    valid: bool,
+    channel: u8,
+    sample: f64,
+    vref: (f64, f64),
+    /// The bits of (sample, Vref+, Vref-) of the last completed
+    /// conversion, and its 10-bit result.
+    result: Option<([u64; 3], u16)>,
+}
+
+impl std::fmt::Debug for Inputs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Inputs(cache)")
+    }
 }
 
 /// What a conversion start needs from the clock and the A/D clock select:
@@ -41,8 +69,9 @@ pub(crate) struct Adc {
 /// differ only in it render (and fingerprint) alike.
 #[derive(Clone, Copy, Default)]
 struct Timing {
-    /// `(clock_hz, ADCS2:ADCS0)` the rest holds for; `None` before the first.
-    key: Option<(u32, u8)>,
+    /// [`timing_key`] of the clock and ADCS2:ADCS0 the rest holds for; 0
+    /// (no key) before the first.
+    key: u64,
     /// Tacq (DS39582 Eq. 11-1) in instruction cycles.
     tacq: u64,
     /// TAD in ns when below 1.6 µs (param. 130), else `None`.
@@ -55,6 +84,11 @@ impl std::fmt::Debug for Timing {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("Timing(cache)")
     }
+}
+
+/// The timing cache's key for a clock and ADCS2:ADCS0 (never 0).
+fn timing_key(clock_hz: u32, adcs: u8) -> u64 {
+    (u64::from(clock_hz) << 8 | u64::from(adcs)) + 1
 }
 
 /// One completed conversion (the event trace's `adc` line).
@@ -114,24 +148,32 @@ impl Mcu {
 
     /// The conversion timing for the present clock and ADCS2:ADCS0, from
     /// the cache when it holds them.
-    fn adc_timing(&mut self) -> Timing {
-        let key = Some((self.options.clock_hz, self.adcs()));
+    #[inline(always)]
+    fn adc_timing(&mut self) -> &Timing {
+        let key = timing_key(self.options.clock_hz, self.adcs());
         if self.p.adc.timing.key != key {
-            let tad = self.adc_tad_tosc();
-            let tad_ns = match tad {
-                Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
-                None => RC_TAD_NS as u32,
-            };
-            self.p.adc.timing = Timing {
-                key,
-                tacq: (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000),
-                tad_short: (tad_ns < 1_600).then_some(tad_ns),
-                // Param. 134: with the RC clock one Tcy passes before the
-                // A/D clock starts.
-                cycles: u64::from(tad.is_none()) + self.conversion_cycles(tad),
-            };
+            self.adc_timing_fill(key);
         }
-        self.p.adc.timing
+        &self.p.adc.timing
+    }
+
+    /// Fill the timing cache for `key` (the clock and ADCS2:ADCS0 changed).
+    #[cold]
+    #[inline(never)]
+    fn adc_timing_fill(&mut self, key: u64) {
+        let tad = self.adc_tad_tosc();
+        let tad_ns = match tad {
+            Some(t) => (t * 1_000_000_000 / self.options.clock_hz as u64) as u32,
+            None => RC_TAD_NS as u32,
+        };
+        self.p.adc.timing = Timing {
+            key,
+            tacq: (TACQ_NS * self.cycles_per_second()).div_ceil(1_000_000_000),
+            tad_short: (tad_ns < 1_600).then_some(tad_ns),
+            // Param. 134: with the RC clock one Tcy passes before the
+            // A/D clock starts.
+            cycles: u64::from(tad.is_none()) + self.conversion_cycles(tad),
+        };
     }
 
     /// Instruction cycles of one 12-TAD conversion with TAD = `tad`
@@ -189,35 +231,107 @@ impl Mcu {
         }
     }
 
+    /// GO set with ADON: check the acquisition time and TAD (warnings),
+    /// sample the input and the references, schedule the result.
+    ///
+    /// The common case inline, with no call: timing and inputs cached, TAD
+    /// long enough, and no Tacq warning to record (acquired long enough,
+    /// or the warning log full: a count); else [`Mcu::adc_start_checked`].
+    #[inline(always)]
     pub(crate) fn adc_start(&mut self, now: u64) {
         let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
         let elapsed = now - self.p.adc.acquiring_since;
-        let timing = self.adc_timing();
-        if elapsed < timing.tacq {
-            self.warn(Warning::AdcAcquisition {
+        let key = timing_key(self.options.clock_hz, self.adcs());
+        let adc = &self.p.adc;
+        let (t, inputs) = (&adc.timing, &adc.inputs);
+        let short = elapsed < t.tacq;
+        if t.key != key
+            || t.tad_short.is_some()
+            || !(inputs.valid && inputs.channel == ch)
+            || (short && !self.warnings.is_full())
+        {
+            return self.adc_start_checked(now);
+        }
+        let cycles = t.cycles;
+        if short {
+            self.warnings.count_dropped();
+        }
+        let adc = &mut self.p.adc;
+        adc.sample = adc.inputs.sample;
+        adc.vref = adc.inputs.vref;
+        adc.channel = ch;
+        self.schedule(Event::AdcDone, now + cycles);
+    }
+
+    /// [`Mcu::adc_start`] with the caches filled and the warnings made.
+    #[cold]
+    #[inline(never)]
+    fn adc_start_checked(&mut self, now: u64) {
+        let ch = (self.regs[addr::ADCON0 as usize] >> 3) & 7;
+        let elapsed = now - self.p.adc.acquiring_since;
+        let t = self.adc_timing();
+        let (short, tad_short, cycles) = (elapsed < t.tacq, t.tad_short, t.cycles);
+        if short {
+            self.warn_with(|| Warning::AdcAcquisition {
                 cycle: now,
                 channel: ch,
                 elapsed_cycles: elapsed,
             });
         }
-        if let Some(tad_ns) = timing.tad_short {
-            self.warn(Warning::AdcTadTooShort { cycle: now, tad_ns });
+        if let Some(tad_ns) = tad_short {
+            self.warn_with(|| Warning::AdcTadTooShort { cycle: now, tad_ns });
         }
-        self.p.adc.sample = self.pin_voltage(channel_pin(ch));
-        self.p.adc.channel = ch;
-        self.p.adc.vref = self.adc_vrefs();
-        self.schedule(Event::AdcDone, now + timing.cycles);
+        let inputs = &self.p.adc.inputs;
+        if !(inputs.valid && inputs.channel == ch) {
+            self.adc_sample_inputs(ch);
+        }
+        let adc = &mut self.p.adc;
+        adc.sample = adc.inputs.sample;
+        adc.vref = adc.inputs.vref;
+        adc.channel = ch;
+        self.schedule(Event::AdcDone, now + cycles);
+    }
+
+    /// Sample channel `ch`'s pin voltage and the references into the
+    /// inputs cache.
+    #[cold]
+    #[inline(never)]
+    fn adc_sample_inputs(&mut self, ch: u8) {
+        let (sample, vref) = (self.pin_voltage(channel_pin(ch)), self.adc_vrefs());
+        let inputs = &mut self.p.adc.inputs;
+        (inputs.valid, inputs.channel) = (true, ch);
+        (inputs.sample, inputs.vref) = (sample, vref);
+    }
+
+    /// Something a conversion start samples may have changed: the next
+    /// start samples the pin and the references afresh (see `Inputs`).
+    #[inline(always)]
+    pub(crate) fn adc_inputs_changed(&mut self) {
+        self.p.adc.inputs.valid = false;
+    }
+
+    /// The 10-bit result of converting `sample` against `(plus, minus)`.
+    fn adc_code(sample: f64, (plus, minus): (f64, f64)) -> u16 {
+        let span = plus - minus;
+        if span <= 0.0 {
+            0
+        } else {
+            // Clamped first, the cast's truncation is the floor.
+            ((sample - minus) * 1024.0 / span).clamp(0.0, 1023.0) as u16
+        }
     }
 
     /// The conversion ends at cycle `at`.
     pub(crate) fn adc_done(&mut self, at: u64) {
-        let (plus, minus) = self.p.adc.vref;
-        let span = plus - minus;
-        let code = if span <= 0.0 {
-            0
-        } else {
-            // Clamped first, the cast's truncation is the floor.
-            ((self.p.adc.sample - minus) * 1024.0 / span).clamp(0.0, 1023.0) as u16
+        let (sample, vref) = (self.p.adc.sample, self.p.adc.vref);
+        let key = [sample.to_bits(), vref.0.to_bits(), vref.1.to_bits()];
+        let code = match self.p.adc.inputs.result {
+            Some((k, code)) if k == key => code,
+            _ => {
+                let code = Self::adc_code(sample, vref);
+                self.p.adc.inputs.result = Some((key, code));
+                code
+            }
         };
         let (hi, lo) = if self.regs[addr::ADCON1 as usize] & 0x80 != 0 {
             ((code >> 8) as u8, code as u8)

@@ -242,6 +242,9 @@ macro_rules! peripherals {
             }
 
             fn write_sfr_now(&mut self, a: u16, v: u8) {
+                if !keeps_analog_inputs(a) {
+                    self.adc_inputs_changed();
+                }
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::write(self, a, v),
                     $(Owner::$m => <$ty as Peripheral>::write(self, a, v),)*
@@ -254,6 +257,7 @@ macro_rules! peripherals {
             /// bases) follows, no side effect such as a jump, a prescaler
             /// clear or a conversion start.
             pub(crate) fn poke_sfr(&mut self, a: u16, v: u8) {
+                self.adc_inputs_changed();
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::poke(self, a, v),
                     $(Owner::$m => <$ty as Peripheral>::poke(self, a, v),)*
@@ -438,6 +442,24 @@ const fn check_links() {
     }
 }
 
+/// SFRs whose instruction writes change no pin level or voltage, no
+/// analog configuration and no reference (ADCON0 itself, PCLATH and the
+/// interrupt flags and enables): the A/D converter's sampled inputs stay
+/// valid across them (`adc.rs`, `Inputs`); every other SFR write
+/// invalidates them.
+fn keeps_analog_inputs(a: u16) -> bool {
+    matches!(
+        a,
+        addr::ADCON0
+            | addr::PCLATH
+            | addr::INTCON
+            | addr::PIR1
+            | addr::PIR2
+            | addr::PIE1
+            | addr::PIE2
+    )
+}
+
 /// SFRs declared [`Path::PlainRead`] by their owner, by canonical address.
 static PLAIN_READ: [bool; 512] = plain_table();
 
@@ -491,6 +513,14 @@ impl Mcu {
     /// The stored value of an SFR within its implemented bits.
     pub(crate) fn stored_sfr(&self, a: u16) -> u8 {
         self.regs[a as usize] & implemented(a)
+    }
+
+    /// A pin level or voltage, the port configuration or VDD may have
+    /// changed: what a peripheral sampled from them before is stale (the
+    /// A/D converter's inputs, `adc.rs`).
+    #[inline(always)]
+    pub(crate) fn analog_inputs_changed(&mut self) {
+        self.adc_inputs_changed();
     }
 
     /// Plain masked store into an SFR's slot.
@@ -605,6 +635,7 @@ impl Mcu {
     }
 
     /// Handle a due event that was scheduled for cycle `at`.
+    #[inline(always)]
     pub(crate) fn service_event(&mut self, e: Event, at: u64) {
         match e {
             Event::CoreStall => self.ee_stall(at),
