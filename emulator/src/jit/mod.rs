@@ -278,7 +278,15 @@ impl Blocks {
     /// The table entry for `key` (`ops::index(bank, pc)`).
     #[inline(always)]
     pub(crate) fn entry(&self, key: usize) -> u32 {
-        self.table[key]
+        debug_assert!(key < self.table.len());
+        // SAFETY: `key` is `ops::index(bank, pc)` with a bank below 4 and
+        // a PC of at most 0x2001 (`exec.rs`), below 4 * BANK_STRIDE, the
+        // table's length. (The bounds check cost 2 host instructions per
+        // interpreted instruction.)
+        #[allow(unsafe_code)]
+        unsafe {
+            *self.table.get_unchecked(key)
+        }
     }
 
     /// The block of a table entry that is neither [`COLD`] nor [`NEVER`].
@@ -303,16 +311,18 @@ impl Blocks {
     fn compile(&mut self, key: usize, ops: &[Op], words: &[u16], maps: &Maps) {
         let (bank, pc) = ((key / BANK_STRIDE) as u16, (key % BANK_STRIDE) as u16);
         let entry = match region::build(ops, words, maps, pc, bank) {
-            Some(r) if r.items.len() >= region::MIN_ITEMS && self.blocks.len() < MAX_BLOCKS => match self.translate(&r) {
-                Some(run) => {
-                    self.blocks.push(Block {
-                        run,
-                        max_cycles: r.max_cycles(),
-                    });
-                    self.blocks.len() as u32
+            Some(r) if r.items.len() >= region::MIN_ITEMS && self.blocks.len() < MAX_BLOCKS => {
+                match self.translate(&r) {
+                    Some(run) => {
+                        self.blocks.push(Block {
+                            run,
+                            max_cycles: r.max_cycles(),
+                        });
+                        self.blocks.len() as u32
+                    }
+                    None => NEVER,
                 }
-                None => NEVER,
-            },
+            }
             _ => NEVER,
         };
         self.table[key] = entry;

@@ -32,6 +32,11 @@ impl Mcu {
             // Re-entered while asleep: the hot loop must not run instructions.
             self.next_event = self.cycle;
         }
+        if !O::ACTIVE && self.break_pc == u16::MAX && self.prof.is_none() && self.jit.wanted() {
+            if let Some(stop) = self.run_translated(obs) {
+                return stop;
+            }
+        }
         loop {
             if self.cycle >= self.next_event {
                 if let Some(stop) = self.slow_path(obs) {
@@ -40,7 +45,6 @@ impl Mcu {
                 continue;
             }
             let at_breakpoint = match (self.break_pc == u16::MAX, self.prof.is_some()) {
-                (true, false) if !O::ACTIVE && self.jit.wanted() => self.run_translated(obs),
                 (true, false) => self.run_fast::<O, false, false, false>(obs, None),
                 (false, false) => self.run_fast::<O, true, false, false>(obs, None),
                 (_, true) => self.run_counted(obs),
@@ -62,20 +66,35 @@ impl Mcu {
         }
     }
 
-    /// [`Mcu::run_fast`] entering the translated blocks (`jit/`), out of
-    /// line like [`Mcu::run_counted`]. The blocks go back to the chip
-    /// unless the program changed meanwhile.
+    /// The loop of [`Mcu::run_until_with`] with the hot loop entering the
+    /// translated blocks (`jit/`), out of line like [`Mcu::run_counted`].
+    /// The blocks are taken out of the chip for the whole run and go back
+    /// unless the program changed meanwhile; when a slow path changes it (a
+    /// flash self-write), the run goes on with new ones. `None` when the
+    /// host has no translator: the caller runs the interpreter.
     #[inline(never)]
-    fn run_translated<O: Observer>(&mut self, obs: &mut O) -> bool {
-        let generation = self.jit.generation;
-        let Some(mut blocks) = self.jit.take() else {
-            return self.run_fast::<O, false, false, false>(obs, None);
+    fn run_translated<O: Observer>(&mut self, obs: &mut O) -> Option<StopReason> {
+        let mut generation = self.jit.generation;
+        let mut blocks = self.jit.take()?;
+        let stop = loop {
+            if self.cycle >= self.next_event {
+                if let Some(stop) = self.slow_path(obs) {
+                    break stop;
+                }
+                if self.jit.generation != generation {
+                    generation = self.jit.generation;
+                    blocks = self.jit.take()?;
+                }
+                continue;
+            }
+            if self.run_fast::<O, false, false, true>(obs, Some(&mut blocks)) {
+                break StopReason::Breakpoint(self.pc);
+            }
         };
-        let stop = self.run_fast::<O, false, false, true>(obs, Some(&mut blocks));
         if self.jit.generation == generation {
             self.jit.blocks = Some(blocks);
         }
-        stop
+        Some(stop)
     }
 
     /// Everything that is not an ordinary instruction: due peripheral
