@@ -169,6 +169,9 @@ impl Mcu {
         let mut prof = if PROF { self.prof.take() } else { None };
         // Spans are added before a run, never during one.
         let marks = PROF && prof.as_ref().is_some_and(|p| p.any_marks);
+        // With `JIT`: the PC of the instruction after the one just
+        // interpreted (the block table is looked up only elsewhere).
+        let mut seq = usize::MAX;
 
         // The cycle counter.
         macro_rules! now {
@@ -200,6 +203,9 @@ impl Mcu {
                 if PROF && prof.is_none() {
                     prof = self.prof.take();
                 }
+                // (After an SFR access the next instruction may start a
+                // translated block.)
+                seq = usize::MAX;
             };
         }
         // With `PROF`: run `$e` on the counters (`p`), which are attached
@@ -536,7 +542,10 @@ impl Mcu {
                     self.ops = ops;
                     return true;
                 }
-                if JIT {
+                // Only where the interpreter did not just run the previous
+                // instruction in sequence: after a jump, a skip, a block, an
+                // SFR access or at the loop's entry.
+                if JIT && pc != seq {
                     if let Some(blocks) = jit.as_deref_mut() {
                         // The translated block starting here in this bank
                         // (`jit/`), when the window holds its longest path.
@@ -576,6 +585,7 @@ impl Mcu {
                     }
                 }
                 let at = pc as u16;
+                seq = pc + 1;
                 let start = now!();
                 let op = fetch!(pc);
                 // Counted when it starts, in the context it runs in (a

@@ -90,10 +90,11 @@ pub(crate) type BlockFn = unsafe extern "C" fn(*mut Mcu, u32, u32, u32) -> u64;
 /// not complete (the interpreter runs it next).
 pub(crate) const SIDE: u32 = 0x8000;
 
-/// Starts of an instruction without a block before one is asked for: a
-/// block costs about as many host instructions to compile as it saves in
-/// a thousand runs.
-pub(crate) const HOT: u16 = 1000;
+/// Starts of an instruction without a block before one is asked for. A
+/// block of a dozen instructions costs about 1.4 million host instructions
+/// to compile (callgrind) and saves about 10 per instruction it runs: it
+/// pays for itself after some ten thousand runs.
+pub(crate) const HOT: u16 = 10_000;
 
 /// The most blocks one program gets (bounds compile time and memory).
 const MAX_BLOCKS: usize = 4096;

@@ -392,7 +392,7 @@ impl Mcu {
     }
 
     /// With the translator: how many times an instruction must start
-    /// before a block is compiled from it (default 1000, at least 1; a low
+    /// before a block is compiled from it (default 10,000, at least 1; a low
     /// value makes tests and experiments translate short runs). Drops the
     /// blocks made so far.
     pub fn set_translation_threshold(&mut self, starts: u16) {
