@@ -43,6 +43,10 @@
 //! | an observer (`O::ACTIVE`) | `sync!`, program back, `obs.step`, `resync!` | the observer sees the chip after every instruction |
 //! | a breakpoint (`BRK` at `break_pc`, `Kind::Break`) | `sync!` and return `true` | the debugger stops before the instruction |
 //! | the window (`left <= 0`) | `sync!` and return `false` | the next event, which `Mcu::slow_path` services (`mcu/schedule.rs`) |
+//! | a translated block (`JIT`, looked up off the straight line: after a jump, a skip, a block, an SFR access) | a call with W, `z`, `fx` as arguments; PC, cycles, W and the flags come back packed (`jit::Exit`) | host code for a hot region (`jit/`), only when the window holds its longest path |
+//!
+//! `JIT` is set only for runs nothing observes instruction by instruction
+//! (no observer, breakpoint or counters: `Mcu::run_translated`).
 //!
 //! With `PROF` the counters (`profile.rs`) are a local too: `sync!` gives
 //! them back to the chip and `resync!` takes them again.
