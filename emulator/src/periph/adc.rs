@@ -256,11 +256,17 @@ impl Mcu {
         if short {
             self.warnings.count_dropped();
         }
+        self.adc_convert(ch, now + cycles);
+    }
+
+    /// Convert the cached inputs of channel `ch`: the result at `done`.
+    #[inline(always)]
+    fn adc_convert(&mut self, ch: u8, done: u64) {
         let adc = &mut self.p.adc;
         adc.sample = adc.inputs.sample;
         adc.vref = adc.inputs.vref;
         adc.channel = ch;
-        self.schedule(Event::AdcDone, now + cycles);
+        self.schedule(Event::AdcDone, done);
     }
 
     /// [`Mcu::adc_start`] with the caches filled and the warnings made.
@@ -285,11 +291,7 @@ impl Mcu {
         if !(inputs.valid && inputs.channel == ch) {
             self.adc_sample_inputs(ch);
         }
-        let adc = &mut self.p.adc;
-        adc.sample = adc.inputs.sample;
-        adc.vref = adc.inputs.vref;
-        adc.channel = ch;
-        self.schedule(Event::AdcDone, now + cycles);
+        self.adc_convert(ch, now + cycles);
     }
 
     /// Sample channel `ch`'s pin voltage and the references into the

@@ -31,7 +31,7 @@ fn state(m: &Mcu) -> (u64, u16, u8, u8, u8, bool, Vec<u8>, usize) {
     )
 }
 
-fn file() -> impl Strategy<Value = u8> {
+fn file() -> impl Strategy<Value = u8> + Clone {
     prop_oneof![
         4 => 0x20u8..0x24,
         1 => 0x70u8..0x72,
@@ -45,50 +45,33 @@ fn file() -> impl Strategy<Value = u8> {
 /// a GOTO's target is an index into the body, taken modulo its length.
 fn unit() -> impl Strategy<Value = Vec<Insn>> {
     let one = prop_oneof![
-        (file(), dest()).prop_map(|(f, d)| Addwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Subwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Andwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Iorwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Xorwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Comf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Decf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Movf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Incf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Rlf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Rrf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Swapf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Decfsz { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Incfsz { f, d }),
-        file().prop_map(|f| Movwf { f }),
-        file().prop_map(|f| Clrf { f }),
-        (file(), 0u8..8).prop_map(|(f, b)| Bsf { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Bcf { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Btfsc { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Btfss { f, b }),
-        // Banks and IRP.
-        (5u8..8).prop_map(|b| Bsf { f: 3, b }),
-        (5u8..8).prop_map(|b| Bcf { f: 3, b }),
-        any::<u8>().prop_map(|k| Addlw { k }),
-        any::<u8>().prop_map(|k| Sublw { k }),
-        any::<u8>().prop_map(|k| Andlw { k }),
-        any::<u8>().prop_map(|k| Iorlw { k }),
-        any::<u8>().prop_map(|k| Xorlw { k }),
-        Just(Clrw),
-        Just(Nop),
-        // FSR targets: RAM in every bank, STATUS, INDF, TMR0, PORTB, PCL
-        // is left out (a computed jump into the body's middle is fine, but
-        // the random value would leave the program).
-        prop::sample::select(vec![
-            0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00, 0x01, 0x06, 0x0B
-        ])
-        .prop_map(|k| Movlw { k }),
-        any::<u16>().prop_map(|t| Goto { k: t }),
-        Just(Call { k: SUB }),
-        Just(Call { k: DEEP }),
-        Just(Return),
-        // PCLATH's page bit: the next GOTO leaves the page it predicts.
-        Just(Bsf { f: 0x0A, b: 3 }),
-        Just(Bcf { f: 0x0A, b: 3 }),
+        20 => file_insn(file()),
+        17 => prop_oneof![
+            // Banks and IRP.
+            (5u8..8).prop_map(|b| Bsf { f: 3, b }),
+            (5u8..8).prop_map(|b| Bcf { f: 3, b }),
+            any::<u8>().prop_map(|k| Addlw { k }),
+            any::<u8>().prop_map(|k| Sublw { k }),
+            any::<u8>().prop_map(|k| Andlw { k }),
+            any::<u8>().prop_map(|k| Iorlw { k }),
+            any::<u8>().prop_map(|k| Xorlw { k }),
+            Just(Clrw),
+            Just(Nop),
+            // FSR targets: RAM in every bank, STATUS, INDF, TMR0, PORTB, PCL
+            // is left out (a computed jump into the body's middle is fine, but
+            // the random value would leave the program).
+            prop::sample::select(vec![
+                0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00, 0x01, 0x06, 0x0B
+            ])
+            .prop_map(|k| Movlw { k }),
+            any::<u16>().prop_map(|t| Goto { k: t }),
+            Just(Call { k: SUB }),
+            Just(Call { k: DEEP }),
+            Just(Return),
+            // PCLATH's page bit: the next GOTO leaves the page it predicts.
+            Just(Bsf { f: 0x0A, b: 3 }),
+            Just(Bcf { f: 0x0A, b: 3 }),
+        ],
     ];
     prop_oneof![
         20 => one.prop_map(|i| vec![i]),

@@ -34,7 +34,7 @@ fn state(m: &Mcu) -> (u64, u16, u8, u8, u8, u8, Vec<u8>) {
 }
 
 /// File operands: banked RAM, common RAM, INDF, FSR, STATUS.
-fn file() -> impl Strategy<Value = u8> {
+fn file() -> impl Strategy<Value = u8> + Clone {
     prop_oneof![
         0x20u8..0x24,
         0x70u8..0x72,
@@ -47,29 +47,16 @@ fn file() -> impl Strategy<Value = u8> {
 /// One instruction of the body; `len` bounds GOTO targets (body indexes).
 fn insn(len: u16) -> impl Strategy<Value = Insn> {
     prop_oneof![
-        (file(), dest()).prop_map(|(f, d)| Addwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Subwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Xorwf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Movf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Incf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Rlf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Rrf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Swapf { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Decfsz { f, d }),
-        (file(), dest()).prop_map(|(f, d)| Incfsz { f, d }),
-        file().prop_map(|f| Movwf { f }),
-        file().prop_map(|f| Clrf { f }),
-        (file(), 0u8..8).prop_map(|(f, b)| Bsf { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Bcf { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Btfsc { f, b }),
-        (file(), 0u8..8).prop_map(|(f, b)| Btfss { f, b }),
-        any::<u8>().prop_map(|k| Addlw { k }),
-        any::<u8>().prop_map(|k| Sublw { k }),
-        // FSR targets: RAM in banks 0-2, common RAM, STATUS, INDF itself.
-        prop::sample::select(vec![0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00])
-            .prop_map(|k| Movlw { k }),
-        (0..len).prop_map(|t| Goto { k: BODY + 6 + t }),
-        Just(Call { k: SUB }),
+        16 => file_insn(file()),
+        5 => prop_oneof![
+            any::<u8>().prop_map(|k| Addlw { k }),
+            any::<u8>().prop_map(|k| Sublw { k }),
+            // FSR targets: RAM in banks 0-2, common RAM, STATUS, INDF itself.
+            prop::sample::select(vec![0x20u8, 0x23, 0xA1, 0x70, 0x03, 0x83, 0x00])
+                .prop_map(|k| Movlw { k }),
+            (0..len).prop_map(|t| Goto { k: BODY + 6 + t }),
+            Just(Call { k: SUB }),
+        ],
     ]
 }
 

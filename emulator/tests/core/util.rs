@@ -22,6 +22,44 @@ pub fn dest() -> impl Strategy<Value = Dest> {
     prop_oneof![Just(Dest::W), Just(Dest::F)]
 }
 
+/// The byte- and bit-oriented instructions on the file operands `file`
+/// picks, with either destination and any bit (for the random programs of
+/// `fast_path` and `engine`).
+pub fn file_insn<S>(file: S) -> BoxedStrategy<Insn>
+where
+    S: Strategy<Value = u8> + Clone + 'static,
+{
+    use Insn::*;
+    let file2 = file.clone();
+    let fd = move || (file.clone(), dest());
+    let byte = prop_oneof![
+        fd().prop_map(|(f, d)| Addwf { f, d }),
+        fd().prop_map(|(f, d)| Subwf { f, d }),
+        fd().prop_map(|(f, d)| Andwf { f, d }),
+        fd().prop_map(|(f, d)| Iorwf { f, d }),
+        fd().prop_map(|(f, d)| Xorwf { f, d }),
+        fd().prop_map(|(f, d)| Comf { f, d }),
+        fd().prop_map(|(f, d)| Decf { f, d }),
+        fd().prop_map(|(f, d)| Movf { f, d }),
+        fd().prop_map(|(f, d)| Incf { f, d }),
+        fd().prop_map(|(f, d)| Rlf { f, d }),
+        fd().prop_map(|(f, d)| Rrf { f, d }),
+        fd().prop_map(|(f, d)| Swapf { f, d }),
+        fd().prop_map(|(f, d)| Decfsz { f, d }),
+        fd().prop_map(|(f, d)| Incfsz { f, d }),
+        fd().prop_map(|(f, _)| Movwf { f }),
+        fd().prop_map(|(f, _)| Clrf { f }),
+    ];
+    let fb = move || (file2.clone(), 0u8..8);
+    let bit = prop_oneof![
+        fb().prop_map(|(f, b)| Bsf { f, b }),
+        fb().prop_map(|(f, b)| Bcf { f, b }),
+        fb().prop_map(|(f, b)| Btfsc { f, b }),
+        fb().prop_map(|(f, b)| Btfss { f, b }),
+    ];
+    prop_oneof![4 => byte, 1 => bit].boxed()
+}
+
 /// An image with `insns` at `org..` (the rest erased).
 pub fn image_at(org: u16, insns: &[Insn]) -> Image {
     let mut img = Image::default();
