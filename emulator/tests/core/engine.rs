@@ -289,3 +289,27 @@ fn a_flash_self_write_drops_the_compiled_blocks() {
     assert_eq!(state(&t), state(&i));
     assert!(t.translated_blocks() >= 1);
 }
+
+proptest! {
+    #![proptest_config(proptest_config(48))]
+    /// Any program words at all (every SFR, reserved words, OPTION, TRIS,
+    /// computed jumps through PCL): the two engines agree.
+    #[test]
+    fn any_words_run_alike_on_both_engines(
+        words in proptest::collection::vec(0u16..0x4000, 8..96)
+    ) {
+        let mut image = picsim_emulator::image::Image::default();
+        for (i, w) in words.iter().enumerate() {
+            image.program[i] = Some(*w);
+        }
+        image.config = Some(CFG);
+        let (mut t, mut i) = pair(&image);
+        let mut limit = 0;
+        for n in 0..60u64 {
+            limit += 1 + n * 7 % 97;
+            t.run_until(limit);
+            i.run_until(limit);
+            prop_assert_eq!(state(&t), state(&i), "at limit {}", limit);
+        }
+    }
+}
