@@ -53,7 +53,7 @@
 
 use crate::jit::{self, Exit};
 use crate::mcu::{intcon, status, Mcu, Observer, Step, SPECIAL};
-use crate::ops::{self, Kind, Maps, Op};
+use crate::ops::{self, Kind, Op};
 use crate::sfr::addr;
 
 /// `a + b`: the result and its `fx` (C in bit 8, DC in bit 4).
@@ -555,16 +555,17 @@ impl Mcu {
                         // (`jit/`), when the window holds its longest path.
                         let key = ((self.regs[ST] as usize & 0x60) << 9) + pc;
                         let mut e = blocks.entry(key);
-                        if e == jit::COLD {
-                            let maps = Maps {
-                                read: &self.rmap,
-                                write: &self.wmap,
-                            };
+                        if e & jit::BLOCK == 0 && e != jit::NEVER {
                             // (A block made now runs at once.)
-                            blocks.count(key, &ops, &self.words, &maps);
-                            e = blocks.entry(key);
+                            let code = jit::Code {
+                                ops: &ops,
+                                words: &self.words,
+                                rmap: &self.rmap,
+                                wmap: &self.wmap,
+                            };
+                            e = blocks.count(key, e, code);
                         }
-                        if e != jit::COLD && e != jit::NEVER {
+                        if e & jit::BLOCK != 0 {
                             let b = blocks.block(e);
                             if left >= b.max_cycles {
                                 // SAFETY: a block of this program, which

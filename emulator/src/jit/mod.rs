@@ -99,10 +99,11 @@ pub(crate) const HOT: u16 = 10_000;
 /// The most blocks one program gets (bounds compile time and memory).
 const MAX_BLOCKS: usize = 4096;
 
-/// Table entry: no block yet.
-pub(crate) const COLD: u32 = 0;
-/// Table entry: no region starts here.
-pub(crate) const NEVER: u32 = u32::MAX;
+/// Table entry: no region starts here. (Below [`BLOCK`], any other entry
+/// counts down the starts left before a block is asked for.)
+pub(crate) const NEVER: u32 = 0;
+/// Table entry flag: the rest is the index of the block in `blocks`.
+pub(crate) const BLOCK: u32 = 0x8000_0000;
 
 /// What a block's result says (`codegen.rs` packs it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -129,6 +130,16 @@ impl Exit {
             fx: (r >> 48) as u32,
         }
     }
+}
+
+/// What a region is built from: the predecoded program (all four bank
+/// copies), the program words and the slot maps.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Code<'a> {
+    pub(crate) ops: &'a [Op],
+    pub(crate) words: &'a [u16],
+    pub(crate) rmap: &'a [u16; 512],
+    pub(crate) wmap: &'a [u16; 512],
 }
 
 /// A compiled block and the cycles it may take at most.
@@ -215,11 +226,9 @@ pub(crate) struct Blocks {
     module: Option<JITModule>,
     ctx: Context,
     fctx: FunctionBuilderContext,
-    /// Per bank and PC: [`COLD`], [`NEVER`] or 1 + the index in `blocks`.
+    /// Per bank and PC: [`NEVER`], [`BLOCK`] | the index in `blocks`, or
+    /// the starts left before a block is asked for (from [`Cache::hot`]).
     table: Box<[u32]>,
-    heat: Box<[u16]>,
-    /// Starts before a block is asked for ([`HOT`] unless a test says).
-    hot: u16,
     blocks: Vec<Block>,
 }
 
@@ -246,6 +255,7 @@ impl Drop for Blocks {
 impl Blocks {
     /// An empty cache, `None` when Cranelift has no backend for the host.
     fn new(hot: u16) -> Option<Blocks> {
+        let hot = hot.max(1);
         let mut flags = settings::builder();
         flags.set("opt_level", "speed").ok()?;
         // The regions are built to be valid (the tests run the verifier's
@@ -264,9 +274,7 @@ impl Blocks {
             module: Some(module),
             ctx,
             fctx: FunctionBuilderContext::new(),
-            table: vec![COLD; 4 * BANK_STRIDE].into_boxed_slice(),
-            heat: vec![0; 4 * BANK_STRIDE].into_boxed_slice(),
-            hot,
+            table: vec![u32::from(hot); 4 * BANK_STRIDE].into_boxed_slice(),
             blocks: Vec::new(),
         })
     }
@@ -290,28 +298,36 @@ impl Blocks {
         }
     }
 
-    /// The block of a table entry that is neither [`COLD`] nor [`NEVER`].
+    /// The block of a table entry with [`BLOCK`] set.
     #[inline(always)]
     pub(crate) fn block(&self, entry: u32) -> Block {
-        self.blocks[(entry - 1) as usize]
+        self.blocks[(entry & !BLOCK) as usize]
     }
 
-    /// Count a start of the instruction at `key` (a [`COLD`] entry); at
-    /// [`HOT`] starts, compile the region there.
+    /// Count a start of the instruction at `key`, whose entry `e` is a
+    /// count; the entry after it (at the last start, the region there
+    /// compiled: a block or [`NEVER`]).
     #[inline(always)]
-    pub(crate) fn count(&mut self, key: usize, ops: &[Op], words: &[u16], maps: &Maps) {
-        let h = &mut self.heat[key];
-        *h += 1;
-        if *h >= self.hot {
+    pub(crate) fn count(&mut self, key: usize, e: u32, code: Code) -> u32 {
+        let e = if e > 1 {
+            e - 1
+        } else {
             std::hint::cold_path();
-            self.compile(key, ops, words, maps);
-        }
+            self.compile(key, code)
+        };
+        self.table[key] = e;
+        e
     }
 
+    /// The entry for `key` after compiling the region there.
     #[inline(never)]
-    fn compile(&mut self, key: usize, ops: &[Op], words: &[u16], maps: &Maps) {
+    fn compile(&mut self, key: usize, code: Code) -> u32 {
         let (bank, pc) = ((key / BANK_STRIDE) as u16, (key % BANK_STRIDE) as u16);
-        let entry = match region::build(ops, words, maps, pc, bank) {
+        let maps = Maps {
+            read: code.rmap,
+            write: code.wmap,
+        };
+        match region::build(code.ops, code.words, &maps, pc, bank) {
             Some(r) if r.items.len() >= region::MIN_ITEMS && self.blocks.len() < MAX_BLOCKS => {
                 match self.translate(&r) {
                     Some(run) => {
@@ -319,14 +335,13 @@ impl Blocks {
                             run,
                             max_cycles: r.max_cycles(),
                         });
-                        self.blocks.len() as u32
+                        BLOCK | (self.blocks.len() - 1) as u32
                     }
                     None => NEVER,
                 }
             }
             _ => NEVER,
-        };
-        self.table[key] = entry;
+        }
     }
 
     /// Compile `r`; `None` if Cranelift refuses it (the interpreter runs
