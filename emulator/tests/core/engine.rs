@@ -97,21 +97,13 @@ const DEEP: u16 = 0x20;
 /// set-up (TMR0 on Tcy with its interrupt, the A/D converter on FRC with
 /// its interrupt), then the body, looping.
 fn program(body: &[Vec<Insn>]) -> picsim_emulator::image::Image {
-    let isr = [
-        Movwf { f: 0x7C },
-        Swapf { f: 0x03, d: W },
-        Movwf { f: 0x7D },
+    let isr = isr_saving(&[
         Bcf { f: 0x03, b: 5 },
         Bcf { f: 0x03, b: 6 },
         Bcf { f: 0x0B, b: 2 },
         Bcf { f: 0x0C, b: 6 },
         Incf { f: 0x7F, d: F },
-        Swapf { f: 0x7D, d: W },
-        Movwf { f: 0x03 },
-        Swapf { f: 0x7C, d: F },
-        Swapf { f: 0x7C, d: W },
-        Retfie,
-    ];
+    ]);
     let sub = [Xorlw { k: 0x3C }, Retlw { k: 0x11 }];
     let mut deep = Vec::new();
     for i in 0..9 {

@@ -67,18 +67,7 @@ const SUB: u16 = 0x10;
 /// TMR0 overflows in 0x7F, a subroutine, a set-up that makes TMR0 count
 /// every cycle with its interrupt on, then the body, looping.
 fn chips(body: &[Insn]) -> (Mcu, Mcu) {
-    let isr = [
-        Movwf { f: 0x7C },
-        Swapf { f: 0x03, d: W },
-        Movwf { f: 0x7D },
-        Bcf { f: 0x0B, b: 2 },
-        Incf { f: 0x7F, d: F },
-        Swapf { f: 0x7D, d: W },
-        Movwf { f: 0x03 },
-        Swapf { f: 0x7C, d: F },
-        Swapf { f: 0x7C, d: W },
-        Retfie,
-    ];
+    let isr = isr_saving(&[Bcf { f: 0x0B, b: 2 }, Incf { f: 0x7F, d: F }]);
     let sub = [Xorlw { k: 0x3C }, Retlw { k: 0x11 }];
     let mut main = vec![
         Bsf { f: 3, b: 5 },

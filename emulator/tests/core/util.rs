@@ -60,6 +60,26 @@ where
     prop_oneof![4 => byte, 1 => bit].boxed()
 }
 
+/// An interrupt service routine that saves W and STATUS in common RAM
+/// (0x7C, 0x7D), runs `body`, restores them and returns (DS39582 §14.12).
+pub fn isr_saving(body: &[Insn]) -> Vec<Insn> {
+    use Insn::*;
+    let mut isr = vec![
+        Movwf { f: 0x7C },
+        Swapf { f: 0x03, d: W },
+        Movwf { f: 0x7D },
+    ];
+    isr.extend_from_slice(body);
+    isr.extend([
+        Swapf { f: 0x7D, d: W },
+        Movwf { f: 0x03 },
+        Swapf { f: 0x7C, d: F },
+        Swapf { f: 0x7C, d: W },
+        Retfie,
+    ]);
+    isr
+}
+
 /// An image with `insns` at `org..` (the rest erased).
 pub fn image_at(org: u16, insns: &[Insn]) -> Image {
     let mut img = Image::default();
