@@ -362,6 +362,12 @@ impl Insn {
             )
     }
 
+    /// Whether the instruction reads its file register operand: every
+    /// instruction with one but CLRF and MOVWF, which only write it.
+    pub fn reads_file(self) -> bool {
+        self.file().is_some() && !matches!(self, Insn::Clrf { .. } | Insn::Movwf { .. })
+    }
+
     /// Instruction cycles when no skip is taken and PCL is not written:
     /// 2 for GOTO, CALL, RETURN, RETLW and RETFIE, else 1. A taken skip and a
     /// write to PCL each add one cycle at run time.
@@ -467,6 +473,20 @@ mod tests {
         for w in 0..0x4000u16 {
             let i = decode(w);
             assert_eq!(decode(encode(i)), i, "word {w:04X}");
+        }
+    }
+
+    #[test]
+    fn reads_file_is_every_file_operation_but_clrf_and_movwf() {
+        for w in 0..0x4000u16 {
+            let i = decode(w);
+            // CLRF 00 0001 1fff ffff, MOVWF 00 0000 1fff ffff.
+            let writes_only = matches!(w & 0x3F80, 0x0180 | 0x0080);
+            assert_eq!(
+                i.reads_file(),
+                i.file().is_some() && !writes_only,
+                "{w:04X} {i}"
+            );
         }
     }
 

@@ -259,11 +259,14 @@ impl Emitter<'_, '_> {
 
     /// The file operand's read and write slots for INDF (checked before
     /// anything is changed).
-    fn indirect_slots(&mut self, item: &Item, reads: bool) -> (Option<Value>, Option<Value>) {
+    fn indirect_slots(&mut self, item: &Item) -> (Option<Value>, Option<Value>) {
         if item.operand != Operand::Indirect {
             return (None, None);
         }
-        let r = reads.then(|| self.indirect_slot(self.at.rmap, item.pc));
+        let r = item
+            .insn
+            .reads_file()
+            .then(|| self.indirect_slot(self.at.rmap, item.pc));
         let w = item
             .insn
             .writes_file()
@@ -382,8 +385,7 @@ impl Emitter<'_, '_> {
             _ => {}
         }
         // File operations: the slots first (a side exit changes nothing).
-        let reads = !matches!(item.insn, Insn::Clrf { .. } | Insn::Movwf { .. });
-        let (rs, ws) = self.indirect_slots(item, reads);
+        let (rs, ws) = self.indirect_slots(item);
         match item.insn {
             Insn::Movwf { .. } => return self.write(item, ws, w, false),
             Insn::Clrf { .. } => {
@@ -545,7 +547,7 @@ impl Emitter<'_, '_> {
 
     /// BTFSC/BTFSS, DECFSZ/INCFSZ on a file operand: the skip condition.
     fn file_skip(&mut self, item: &Item) -> Value {
-        let (rs, ws) = self.indirect_slots(item, true);
+        let (rs, ws) = self.indirect_slots(item);
         let a = self.read(item, rs);
         match item.insn {
             Insn::Btfsc { b, .. } | Insn::Btfss { b, .. } => {

@@ -246,8 +246,7 @@ fn file_operation(insn: Insn, op: Op, maps: &Maps) -> Option<(Insn, Operand, Sha
     } else {
         let a = (op.k & 0x1FF) as usize;
         let status = SPECIAL | addr::STATUS;
-        let reads = !matches!(insn, Insn::Clrf { .. } | Insn::Movwf { .. });
-        let read_ok = !reads || maps.read[a] == status;
+        let read_ok = !insn.reads_file() || maps.read[a] == status;
         let write_ok = !writes || maps.write[a] == status;
         // A counter on STATUS (a skip that writes it) stays interpreted.
         if !(read_ok && write_ok) || (skip && writes) {
