@@ -243,7 +243,7 @@ macro_rules! peripherals {
 
             fn write_sfr_now(&mut self, a: u16, v: u8) {
                 if !keeps_analog_inputs(a) {
-                    self.adc_inputs_changed();
+                    self.analog_inputs_changed();
                 }
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::write(self, a, v),
@@ -257,7 +257,7 @@ macro_rules! peripherals {
             /// bases) follows, no side effect such as a jump, a prescaler
             /// clear or a conversion start.
             pub(crate) fn poke_sfr(&mut self, a: u16, v: u8) {
-                self.adc_inputs_changed();
+                self.analog_inputs_changed();
                 match OWNERS[(a & 0x1FF) as usize] {
                     Owner::core => <Core as Peripheral>::poke(self, a, v),
                     $(Owner::$m => <$ty as Peripheral>::poke(self, a, v),)*
@@ -515,9 +515,10 @@ impl Mcu {
         self.regs[a as usize] & implemented(a)
     }
 
-    /// A pin level or voltage, the port configuration or VDD may have
-    /// changed: what a peripheral sampled from them before is stale (the
-    /// A/D converter's inputs, `adc.rs`).
+    /// A pin level or voltage, the port configuration, VDD or an SFR may
+    /// have changed: what a peripheral sampled from them before is stale
+    /// (the A/D converter's inputs, `adc.rs`). The one hook the ports, the
+    /// power supply and the SFR path call, so none of them links to `adc`.
     #[inline(always)]
     pub(crate) fn analog_inputs_changed(&mut self) {
         self.adc_inputs_changed();
